@@ -1,0 +1,30 @@
+"""cartesian_smc: Cartesian tracking controllers for manipulators with uncertain models.
+
+A reference implementation of García-Rodríguez and Zegers, *Cartesian
+Controllers for Tracking of Robot Manipulators under Parametric
+Uncertainties*, on Pinocchio.
+"""
+
+from .assets import paper_arm, urdf_path
+from .errors import (
+    CartesianSMCError,
+    ModelError,
+    SimulationError,
+    SingularJacobianError,
+    WorkspaceError,
+)
+from .robot import ParameterError, Robot
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "CartesianSMCError",
+    "ModelError",
+    "ParameterError",
+    "Robot",
+    "SimulationError",
+    "SingularJacobianError",
+    "WorkspaceError",
+    "paper_arm",
+    "urdf_path",
+]

@@ -1,0 +1,86 @@
+"""Exceptions raised by cartesian_smc.
+
+Every error names the offending value, so that a user can act on the
+message alone.  All derive from :class:`CartesianSMCError`, and each also
+derives from the built-in exception a caller would naturally catch
+(``ValueError`` for bad input, ``ArithmeticError`` for a singular Jacobian,
+``RuntimeError`` for a failed simulation).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def format_vector(a) -> str:
+    """A short, readable rendering of a vector for error messages."""
+    return "[" + ", ".join(f"{float(v):.6g}" for v in np.ravel(a)) + "]"
+
+
+__all__ = [
+    "CartesianSMCError",
+    "ModelError",
+    "SingularJacobianError",
+    "WorkspaceError",
+    "SimulationError",
+]
+
+
+class CartesianSMCError(Exception):
+    """Base class of every error raised by this package."""
+
+
+class ModelError(CartesianSMCError, ValueError):
+    """A robot model cannot be built or used as asked (file, frame, dimensions)."""
+
+
+class SingularJacobianError(CartesianSMCError, ArithmeticError):
+    """The task Jacobian is singular or too ill-conditioned to be inverted.
+
+    Attributes
+    ----------
+    q : ndarray, shape (n,)
+        Joint configuration (rad) at which the Jacobian was evaluated.
+    sigma_min : float
+        Smallest singular value of the Jacobian (m/rad).
+    rcond : float
+        LAPACK estimate of the reciprocal 1-norm condition number.
+    threshold : float
+        The ``rcond`` below which the Jacobian is refused.
+    """
+
+    def __init__(self, q, sigma_min: float, rcond: float, threshold: float, label: str = "J"):
+        self.q = np.array(q, dtype=float)
+        self.sigma_min = float(sigma_min)
+        self.rcond = float(rcond)
+        self.threshold = float(threshold)
+        super().__init__(
+            f"{label}(q) is singular or ill-conditioned at q = {format_vector(self.q)}"
+            f" rad: smallest singular value {self.sigma_min:.3e}, reciprocal condition number "
+            f"{self.rcond:.3e} < threshold {self.threshold:.1e}. Keep the trajectory and the "
+            "initial configuration away from singular configurations."
+        )
+
+
+class WorkspaceError(CartesianSMCError, ValueError):
+    """A desired trajectory leaves the reachable, singularity-free workspace."""
+
+
+class SimulationError(CartesianSMCError, RuntimeError):
+    """A simulation stopped before its end.
+
+    Attributes
+    ----------
+    t : float
+        Time (s) at which the run stopped.
+    state : ndarray
+        The offending state ``s = (q, v, z)``.
+    result : Result
+        Everything recorded up to the last good step (a partial result).
+    """
+
+    def __init__(self, message: str, t: float, state, result):
+        self.t = float(t)
+        self.state = np.array(state, dtype=float)
+        self.result = result
+        super().__init__(message)

@@ -1,0 +1,89 @@
+"""Checked solves against a square task Jacobian.
+
+The controllers invert J (Case 1) or its estimate Ĵ (Case 2) at every
+evaluation, eqs. (7) and (11).  A plain solve returns garbage near a
+singular configuration; here every factorisation is checked first.
+
+The check uses LAPACK's ``dgecon`` estimate of the reciprocal 1-norm
+condition number, computed from the LU factors already needed for the
+solve (no SVD per step).  A Jacobian whose estimate falls below
+``rcond_min`` (default :data:`RCOND_MIN` = 1e-4, i.e. a condition number
+above 10⁴) is refused with :class:`~cartesian_smc.errors.SingularJacobianError`;
+only then is an SVD taken, to report the smallest singular value.
+
+For the Table 1 arm, cond₁(J) ≈ 4/|sin q₂| away from the stretched and folded
+poses, so the default refuses roughly |q₂| < 0.03° from q₂ = 0 or π.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.linalg.lapack import dgecon, dgetrf, dgetrs
+
+from .errors import SingularJacobianError
+
+__all__ = ["RCOND_MIN", "factor_checked", "lu_solve", "solve_checked"]
+
+#: Default smallest accepted reciprocal condition number of a task Jacobian.
+RCOND_MIN = 1e-4
+
+
+def factor_checked(A, q, rcond_min: float = RCOND_MIN, label: str = "J"):
+    """LU-factor a square Jacobian, refusing it when it is ill-conditioned.
+
+    Parameters
+    ----------
+    A : ndarray, shape (n, n)
+        Square task Jacobian (m/rad).
+    q : ndarray, shape (n,)
+        Configuration (rad) at which ``A`` was evaluated; only used in the error.
+    rcond_min : float, optional
+        Smallest accepted reciprocal 1-norm condition number.
+    label : str, optional
+        Name of the matrix in the error message (``"J"`` or ``"Ĵ"``).
+
+    Returns
+    -------
+    lu, piv : ndarray
+        LAPACK LU factors, to be passed to :func:`lu_solve`.
+
+    Raises
+    ------
+    SingularJacobianError
+        When ``A`` is exactly singular or its reciprocal condition number is
+        below ``rcond_min``.
+    """
+    lu, piv, info = dgetrf(A)
+    if info == 0:
+        rcond = dgecon(lu, np.abs(A).sum(axis=0).max(), norm="1")[0]
+    else:
+        rcond = 0.0
+    if not rcond >= rcond_min:
+        sigma_min = np.linalg.svd(A, compute_uv=False)[-1]
+        raise SingularJacobianError(q, sigma_min, rcond, rcond_min, label)
+    return lu, piv
+
+
+def lu_solve(factors, b):
+    """Solve ``A x = b`` with the factors of :func:`factor_checked`.
+
+    Parameters
+    ----------
+    factors : tuple
+        ``(lu, piv)`` as returned by :func:`factor_checked`.
+    b : ndarray, shape (n,) or (n, k)
+        Right-hand side.
+
+    Returns
+    -------
+    x : ndarray, same shape as ``b``
+    """
+    return dgetrs(factors[0], factors[1], b)[0]
+
+
+def solve_checked(A, b, q, rcond_min: float = RCOND_MIN, label: str = "J"):
+    """Solve ``A x = b`` for a square Jacobian, refusing an ill-conditioned one.
+
+    See :func:`factor_checked` for the parameters and the error raised.
+    """
+    return lu_solve(factor_checked(A, q, rcond_min, label), b)

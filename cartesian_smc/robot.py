@@ -1,0 +1,630 @@
+"""The robot model: one URDF, one task point, Pinocchio underneath.
+
+A :class:`Robot` holds a Pinocchio model of a fixed-base serial arm and a
+*task point* (a frame, plus an optional offset) whose position along chosen
+world axes is the task coordinate X of the paper, eq. (5).  It gives
+
+* task kinematics: x = f(q), J(q), J̇(q, q̇) and J̇ q̇;
+* the dynamics of eq. (1): H(q), C(q, q̇) (Christoffel form, so that
+  Ḣ − 2C is skew-symmetric), g(q), inverse dynamics (RNEA) and forward
+  dynamics (ABA);
+* the dynamic parameters Θ, the regressor Y(q, q̇, q̈) with YΘ = RNEA, and the
+  nominal-reference regressor Y_r(q, q̇, q̇_r, q̈_r) of eq. (2);
+* a checked solve against J (see :mod:`cartesian_smc.linalg`);
+* :meth:`Robot.with_parameter_error`, the *estimated* robot of a controller.
+
+Symbols, shapes and units (n joints, m = n task coordinates, p = 10 per body):
+
+======== ============ ===========================================================
+symbol   code         meaning
+======== ============ ===========================================================
+q, q̇     q, v         joint position (rad) and velocity (rad/s), shape (n,)
+q̈        a            joint acceleration (rad/s²), shape (n,)
+u        u            joint torque (N·m), shape (n,)
+X        x            task-point position along the task axes (m), shape (m,)
+J, J̇     J, Jdot      task Jacobian (m/rad) and its time derivative, shape (m, n)
+H, C, g  H, C, g      inertia (kg·m²), Coriolis (kg·m²/s), gravity torque (N·m)
+Θ        theta        Pinocchio's dynamic parameters, shape (p,): per body
+                      [m, m·c_x, m·c_y, m·c_z, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz],
+                      inertia about the body's joint frame (kg, kg·m, kg·m²)
+Y, Y_r   Y, Y_r       regressors (shape (n, p)) with YΘ = u
+======== ============ ===========================================================
+
+Public methods check their inputs (shape and finiteness) and raise
+``ValueError`` naming the argument.  Every returned array is a new array (the
+Pinocchio bindings return copies of what they compute; views into
+``data``, such as frame placements, are copied here).  Methods whose name starts with ``_`` are
+the unchecked kernels used by the controllers and the simulator on their hot
+path, after the boundary has checked once.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from .errors import ModelError
+from .linalg import RCOND_MIN, solve_checked
+
+__all__ = ["Robot", "ParameterError", "STANDARD_GRAVITY"]
+
+#: Standard gravity (m/s²).
+STANDARD_GRAVITY = 9.80665
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+_AXIS_NAMES = "xyz"
+_TASK_POINT = "task_point"
+
+
+@dataclass(frozen=True)
+class ParameterError:
+    """How an estimated robot departs from the true one.
+
+    Attributes
+    ----------
+    dynamic : float
+        Relative error e of the dynamic parameters: Θ̂ = (1 + e) Θ (uniform), or
+        the half-width of the uniform distribution of per-parameter errors.
+    kinematic : float
+        Relative error of the link lengths (joint placements and task offset).
+    random : bool
+        False: every parameter off by exactly ``e``; True: each off by its own
+        error drawn uniformly from [−|e|, |e|].
+    seed : int or None
+        Seed of the random draw (``random=True`` only).
+    """
+
+    dynamic: float = 0.0
+    kinematic: float = 0.0
+    random: bool = False
+    seed: int | None = None
+
+
+def _read_urdf(path) -> Path:
+    """Check that ``path`` is a readable, well-formed URDF and return it."""
+    path = Path(path)
+    if not path.is_file():
+        raise ModelError(f"URDF file not found: {str(path)!r}")
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        raise ModelError(f"URDF file {str(path)!r} is not well-formed XML: {exc}") from exc
+    if root.tag != "robot":
+        raise ModelError(f"URDF file {str(path)!r} has root element <{root.tag}>, expected <robot>")
+    return path
+
+
+def _parse_axes(axes) -> np.ndarray:
+    """Task axes from a string such as ``"xy"`` or an (m, 3) array of unit rows."""
+    if isinstance(axes, str):
+        if not axes or any(c not in _AXIS_NAMES for c in axes) or len(set(axes)) != len(axes):
+            raise ModelError(f"task axes {axes!r} must be distinct letters among 'x', 'y', 'z'")
+        return np.eye(3)[[_AXIS_NAMES.index(c) for c in axes]]
+    A = np.array(axes, dtype=float, ndmin=2)
+    if A.ndim != 2 or A.shape[1] != 3 or not np.allclose(A @ A.T, np.eye(A.shape[0]), atol=1e-9):
+        raise ModelError(f"task axes must be orthonormal rows of shape (m, 3), got {A.tolist()}")
+    return A
+
+
+def _checked(*labels):
+    """Decorate a method whose arguments are joint vectors of shape (n,).
+
+    The fast path costs about 0.3 µs per argument: a finite sum of the values
+    (NaN and ±inf make it non-finite), then the Pinocchio call, which checks
+    the sizes itself.  On any failure the arguments are converted and checked
+    one by one, and the error names the argument at fault.
+    """
+
+    def wrap(method):
+        @functools.wraps(method)
+        def checked(self, *args):
+            try:
+                if math.isfinite(sum(map(sum, map(np.ndarray.tolist, args)))):
+                    return method(self, *args)
+            except (AttributeError, TypeError, ValueError, RuntimeError):
+                pass
+            args = [self._check(label, a) for label, a in zip(labels, args, strict=True)]
+            return method(self, *args)
+
+        return checked
+
+    return wrap
+
+
+class Robot:
+    """A fixed-base serial manipulator with a task point, on Pinocchio.
+
+    Parameters
+    ----------
+    model : pinocchio.Model
+        Kinematic and dynamic model; it is copied, never modified.
+    frame : str
+        Name of the frame that carries the task point.
+    offset : array-like, shape (3,), optional
+        Position (m) of the task point in ``frame``; default the frame origin.
+    axes : str or array-like, shape (m, 3), optional
+        World axes along which the task point is measured (``"xy"``, ``"yz"``,
+        ``"xyz"``, or orthonormal rows).  Default: for a 2-joint arm whose joint
+        axes are parallel to one world axis, the two other world axes (the plane
+        of motion); for a 3-joint arm, ``"xyz"``.
+    gravity : str or array-like, shape (3,), optional
+        Gravity acceleration in the world frame (m/s²), or for a planar task
+        ``"in_plane"`` (−g along the second task axis: the plane is vertical) or
+        ``"normal"`` (−g along the plane's normal: gravity does no work).
+        Default ``"in_plane"`` for a planar task, (0, 0, −g) otherwise.
+    name : str, optional
+        Name of the robot (default: the model's name).
+    source : str, optional
+        Where the model came from (a URDF path), kept for provenance.
+    rcond_min : float, optional
+        Smallest accepted reciprocal condition number of J (see
+        :mod:`cartesian_smc.linalg`).
+
+    Raises
+    ------
+    ModelError
+        Unknown frame (the message lists the frames), a joint with nq ≠ nv, a
+        task dimension m different from the number of joints n, or bad axes.
+    """
+
+    def __init__(
+        self,
+        model: pin.Model,
+        frame: str,
+        *,
+        offset=None,
+        axes=None,
+        gravity=None,
+        name: str | None = None,
+        source: str | None = None,
+        rcond_min: float = RCOND_MIN,
+        parameter_error: ParameterError | None = None,
+    ):
+        model = pin.Model(model)
+        if model.nq != model.nv:
+            raise ModelError(
+                f"model {model.name!r} has nq = {model.nq} ≠ nv = {model.nv}: only joints whose "
+                "configuration is their coordinate (revolute, prismatic) are supported"
+            )
+        if not model.existFrame(frame):
+            names = [f.name for f in model.frames]
+            raise ModelError(f"unknown frame {frame!r} in model {model.name!r}; frames: {names}")
+        frame_id = model.getFrameId(frame)
+        if offset is not None and np.any(np.asarray(offset, dtype=float) != 0.0):
+            parent = model.frames[frame_id]
+            placement = parent.placement * pin.SE3(np.eye(3), np.asarray(offset, dtype=float))
+            frame_id = model.addFrame(
+                pin.Frame(_TASK_POINT, parent.parentJoint, frame_id, placement, pin.OP_FRAME)
+            )
+        self.model = model
+        self.data = model.createData()
+        self.frame = frame
+        self.frame_id = frame_id
+        self.name = name or model.name
+        self.source = source
+        self.rcond_min = float(rcond_min)
+        self.parameter_error = parameter_error or ParameterError()
+        self.n = model.nv
+        self.axes = self._default_axes() if axes is None else _parse_axes(axes)
+        self.m = self.axes.shape[0]
+        self._rows = self._axis_slice(self.axes)
+        if self.m != self.n:
+            raise ModelError(
+                f"task dimension m = {self.m} (axes {self.axis_names}) differs from the number "
+                f"of joints n = {self.n}: the paper's controllers need a square Jacobian "
+                "(non-redundant arm, m = n); redundant arms and 6-D pose tasks are not "
+                "supported yet"
+            )
+        self.model.gravity.linear = self._gravity_vector(gravity)
+        self._shape = (self.n,)
+
+    # ------------------------------------------------------------------ building
+    @classmethod
+    def from_urdf(cls, path, frame: str = "ee", **kwargs) -> Robot:
+        """Load a robot from a URDF file.
+
+        Parameters
+        ----------
+        path : str or Path
+            The URDF file.
+        frame : str, optional
+            Frame carrying the task point (default ``"ee"``).
+        **kwargs
+            Passed to :class:`Robot` (``offset``, ``axes``, ``gravity``, ...).
+
+        Raises
+        ------
+        ModelError
+            Missing file, malformed XML, or a URDF that Pinocchio rejects.
+        """
+        path = _read_urdf(path)
+        try:
+            model = pin.buildModelFromUrdf(str(path))
+        except (ValueError, RuntimeError) as exc:
+            raise ModelError(
+                f"Pinocchio could not build a model from {str(path)!r}: {exc}"
+            ) from exc
+        kwargs.setdefault("source", str(path))
+        return cls(model, frame, **kwargs)
+
+    @classmethod
+    def from_example_robot_data(cls, robot_name: str, frame: str, **kwargs) -> Robot:
+        """Load a robot of the ``example_robot_data`` collection.
+
+        Parameters
+        ----------
+        robot_name : str
+            Name known to ``example_robot_data.load`` (e.g. ``"double_pendulum"``).
+        frame : str
+            Frame carrying the task point (e.g. ``"link2"``).
+        **kwargs
+            Passed to :class:`Robot` (``offset`` is usually needed: such arms
+            often have no tip frame).
+        """
+        import example_robot_data
+
+        wrapper = example_robot_data.load(robot_name)
+        kwargs.setdefault("name", robot_name)
+        kwargs.setdefault("source", getattr(wrapper, "urdf", robot_name))
+        return cls(wrapper.model, frame, **kwargs)
+
+    def _default_axes(self) -> np.ndarray:
+        """Task axes implied by the joint axes (see the class docstring)."""
+        if self.n == 3:
+            return np.eye(3)
+        if self.n != 2:
+            raise ModelError(
+                f"task dimension m = 3 (position of {self.frame!r}) differs from the number of "
+                f"joints n = {self.n}: the paper's controllers need m = n; redundant arms and 6-D "
+                "pose tasks are not supported yet"
+            )
+        pin.computeJointJacobians(self.model, self.data, pin.neutral(self.model))
+        w = self.data.J[3:, :]
+        normal = w[:, 0] / (np.linalg.norm(w[:, 0]) or 1.0)
+        planar = np.linalg.norm(w[:, 0]) > 0 and np.allclose(np.cross(normal, w[:, 1]), 0)
+        k = int(np.argmax(np.abs(normal)))
+        if not planar or not np.isclose(abs(normal[k]), 1.0):
+            raise ModelError(
+                f"cannot infer the task axes of {self.name!r}: its joint axes are not parallel to "
+                "one world axis; pass axes= (e.g. axes='xy')"
+            )
+        return np.eye(3)[[(k + 1) % 3, (k + 2) % 3]]
+
+    @staticmethod
+    def _axis_slice(axes):
+        """A slice selecting the task axes when they are consecutive world axes, else None."""
+        for start in range(3 - axes.shape[0] + 1):
+            if np.array_equal(axes, np.eye(3)[start : start + axes.shape[0]]):
+                return slice(start, start + axes.shape[0])
+        return None
+
+    def _project(self, w):
+        """World vector(s) ``w`` (shape (3,) or (3, n)) along the task axes, as a new array."""
+        if self._rows is None:
+            return self.axes @ w
+        return w[self._rows].copy()
+
+    def _gravity_vector(self, gravity) -> np.ndarray:
+        if gravity is None:
+            gravity = "in_plane" if self.m == 2 else np.array([0.0, 0.0, -STANDARD_GRAVITY])
+        if isinstance(gravity, str):
+            if self.m != 2 or gravity not in ("in_plane", "normal"):
+                raise ModelError(
+                    f"gravity={gravity!r}: 'in_plane' and 'normal' are for planar tasks; "
+                    "pass a vector (m/s²) otherwise"
+                )
+            if gravity == "in_plane":
+                return -STANDARD_GRAVITY * self.axes[1] + 0.0
+            return -STANDARD_GRAVITY * np.cross(self.axes[0], self.axes[1]) + 0.0
+        g = np.asarray(gravity, dtype=float)
+        if g.shape != (3,) or not np.all(np.isfinite(g)):
+            raise ModelError(f"gravity must be a finite vector of shape (3,), got {gravity!r}")
+        return g
+
+    # ---------------------------------------------------------------- properties
+    @property
+    def axis_names(self) -> str:
+        """The task axes as letters when they are world axes (e.g. ``"xy"``)."""
+        idx = [int(np.argmax(np.abs(a))) for a in self.axes]
+        if np.allclose(self.axes, np.eye(3)[idx]):
+            return "".join(_AXIS_NAMES[i] for i in idx)
+        return str(self.axes.tolist())
+
+    @property
+    def gravity(self) -> np.ndarray:
+        """Gravity acceleration in the world frame (m/s²), shape (3,)."""
+        return self.model.gravity.linear.copy()
+
+    @property
+    def theta(self) -> np.ndarray:
+        """Dynamic parameters Θ, shape (p,) with p = 10 per moving body."""
+        return np.concatenate(
+            [self.model.inertias[j].toDynamicParameters() for j in range(1, self.model.njoints)]
+        )
+
+    @property
+    def n_parameters(self) -> int:
+        """p, the length of Θ."""
+        return 10 * (self.model.njoints - 1)
+
+    @property
+    def effort_limit(self) -> np.ndarray:
+        """Joint torque limits from the URDF (N·m), shape (n,)."""
+        return np.array(self.model.effortLimit, dtype=float)
+
+    @property
+    def task_offset(self) -> np.ndarray:
+        """Position of the task point in its parent joint frame (m), shape (3,)."""
+        return self.model.frames[self.frame_id].placement.translation.copy()
+
+    def __repr__(self) -> str:
+        return (
+            f"Robot({self.name!r}, n={self.n}, frame={self.frame!r}, axes={self.axis_names!r}, "
+            f"gravity={np.round(self.gravity, 4).tolist()})"
+        )
+
+    # ------------------------------------------------------------ input checking
+    def _check(self, label: str, value) -> np.ndarray:
+        a = np.asarray(value, dtype=float)
+        if a.shape != self._shape or not math.isfinite(a.dot(a)):
+            if a.shape != self._shape:
+                raise ValueError(f"{label} must have shape ({self.n},), got {a.shape}")
+            raise ValueError(f"{label} must be finite, got {a.tolist()}")
+        return a
+
+    # ---------------------------------------------------------------- kinematics
+    def _jacobian(self, q):
+        """Unchecked J(q)."""
+        return self._project(
+            pin.computeFrameJacobian(self.model, self.data, q, self.frame_id, _LWA)[:3]
+        )
+
+    def _point(self):
+        """x after a kinematics pass (the task point's placement is updated here)."""
+        return self._project(
+            pin.updateFramePlacement(self.model, self.data, self.frame_id).translation
+        )
+
+    def _position_jacobian(self, q):
+        """Unchecked (x, J) from one kinematics pass."""
+        J = self._jacobian(q)
+        return self._point(), J
+
+    def _kinematics(self, q, v):
+        """Unchecked: (x, J, J̇) from one kinematics pass (with velocities)."""
+        model, data, fid = self.model, self.data, self.frame_id
+        pin.computeJointJacobiansTimeVariation(model, data, q, v)
+        x = self._point()
+        J6 = pin.getFrameJacobian(model, data, fid, _LWA)
+        dJ6 = pin.getFrameJacobianTimeVariation(model, data, fid, _LWA)
+        return x, self._project(J6[:3]), self._project(dJ6[:3])
+
+    @_checked("q")
+    def position(self, q) -> np.ndarray:
+        """Task-point position x = f(q), eq. (5).
+
+        Parameters
+        ----------
+        q : array-like, shape (n,)
+            Joint position (rad).
+
+        Returns
+        -------
+        x : ndarray, shape (m,)
+            Position along the task axes (m).
+        """
+        pin.forwardKinematics(self.model, self.data, q)
+        return self._point()
+
+    @_checked("q")
+    def jacobian(self, q) -> np.ndarray:
+        """Task Jacobian J(q) = ∂f/∂q, shape (m, n), in m/rad."""
+        return self._jacobian(q)
+
+    @_checked("q", "v")
+    def jacobian_dot(self, q, v) -> np.ndarray:
+        """Time derivative J̇(q, q̇) of the task Jacobian, shape (m, n), in m/(rad·s)."""
+        return self._kinematics(q, v)[2]
+
+    @_checked("q", "v")
+    def jacobian_dot_v(self, q, v) -> np.ndarray:
+        """J̇(q, q̇) q̇ (m/s²), the task acceleration at zero joint acceleration.
+
+        Computed independently of :meth:`jacobian_dot`, as the classical
+        acceleration of the task point when q̈ = 0.
+        """
+        pin.forwardKinematics(self.model, self.data, q, v, np.zeros(self.n))
+        acc = pin.getFrameClassicalAcceleration(self.model, self.data, self.frame_id, _LWA)
+        return self._project(acc.linear)
+
+    @_checked("q", "v")
+    def task_velocity(self, q, v) -> np.ndarray:
+        """Task velocity ẋ = J(q) q̇ (m/s), shape (m,)."""
+        return self._jacobian(q) @ v
+
+    def solve_jacobian(self, q, b) -> np.ndarray:
+        """J(q)⁻¹ b, refusing a singular or ill-conditioned J.
+
+        Parameters
+        ----------
+        q : array-like, shape (n,)
+            Joint position (rad).
+        b : array-like, shape (m,) or (m, k)
+            Task-space vector(s), e.g. a velocity (m/s).
+
+        Raises
+        ------
+        SingularJacobianError
+            With q, the smallest singular value and the condition estimate.
+        """
+        q = self._check("q", q)
+        b = np.asarray(b, dtype=float)
+        if b.shape[:1] != (self.m,) or not np.all(np.isfinite(b)):
+            raise ValueError(f"b must be finite with leading dimension {self.m}, got {b.shape}")
+        return solve_checked(self._jacobian(q), b, q, self.rcond_min)
+
+    # ------------------------------------------------------------------ dynamics
+    @_checked("q")
+    def inertia(self, q) -> np.ndarray:
+        """Joint-space inertia matrix H(q), shape (n, n), in kg·m² (CRBA)."""
+        return pin.crba(self.model, self.data, q)
+
+    @_checked("q", "v")
+    def coriolis(self, q, v) -> np.ndarray:
+        """Coriolis matrix C(q, q̇) = ½Ḣ + S of eq. (1), shape (n, n).
+
+        The Christoffel-symbol form, for which Ḣ − 2C is skew-symmetric.
+        """
+        return pin.computeCoriolisMatrix(self.model, self.data, q, v)
+
+    @_checked("q")
+    def gravity_torque(self, q) -> np.ndarray:
+        """Gravity torque g(q) (N·m), shape (n,)."""
+        return pin.computeGeneralizedGravity(self.model, self.data, q)
+
+    @_checked("q", "v", "a")
+    def rnea(self, q, v, a) -> np.ndarray:
+        """Inverse dynamics u = H q̈ + C q̇ + g (N·m), by RNEA."""
+        return pin.rnea(self.model, self.data, q, v, a)
+
+    @_checked("q", "v", "u")
+    def aba(self, q, v, u) -> np.ndarray:
+        """Forward dynamics q̈ = H⁻¹(u − C q̇ − g) (rad/s²), by ABA."""
+        return pin.aba(self.model, self.data, q, v, u)
+
+    def _aba(self, q, v, u):
+        """Unchecked forward dynamics."""
+        return pin.aba(self.model, self.data, q, v, u)
+
+    # ---------------------------------------------------------------- regressors
+    @_checked("q", "v", "a")
+    def regressor(self, q, v, a) -> np.ndarray:
+        """Regressor Y(q, q̇, q̈) with Y Θ = RNEA(q, q̇, q̈), shape (n, p)."""
+        return pin.computeJointTorqueRegressor(self.model, self.data, q, v, a)
+
+    def _reference_regressor(self, q, v, v_r, a_r):
+        """Unchecked Y_r (see :meth:`reference_regressor`)."""
+        model, data, zero = self.model, self.data, np.zeros(self.n)
+        Y = pin.computeJointTorqueRegressor(model, data, q, zero, a_r)
+        Y_plus = pin.computeJointTorqueRegressor(model, data, q, v + v_r, zero)
+        Y_minus = pin.computeJointTorqueRegressor(model, data, q, v - v_r, zero)
+        return Y + 0.25 * (Y_plus - Y_minus)
+
+    @_checked("q", "v", "v_r", "a_r")
+    def reference_regressor(self, q, v, v_r, a_r) -> np.ndarray:
+        """Nominal-reference regressor Y_r of eq. (2), shape (n, p).
+
+        Y_r Θ = H(q) q̈_r + C(q, q̇) q̇_r + g(q).
+
+        With the Christoffel form, h(w) = C(q, w) w is a quadratic form whose
+        polarization is C(q, q̇) q̇_r = ¼[h(q̇ + q̇_r) − h(q̇ − q̇_r)], and each
+        term is a regressor evaluation: Y_r = Y(q, 0, q̈_r) +
+        ¼[Y(q, q̇ + q̇_r, 0) − Y(q, q̇ − q̇_r, 0)] (the gravity columns cancel in
+        the difference).
+        """
+        return self._reference_regressor(q, v, v_r, a_r)
+
+    # ------------------------------------------------------ estimated robots
+    def with_parameters(self, theta) -> Robot:
+        """A copy of this robot with dynamic parameters ``theta`` (shape (p,))."""
+        theta = np.asarray(theta, dtype=float)
+        if theta.shape != (self.n_parameters,) or not np.all(np.isfinite(theta)):
+            raise ValueError(f"theta must be finite with shape ({self.n_parameters},)")
+        model = pin.Model(self.model)
+        for j in range(1, model.njoints):
+            model.inertias[j] = pin.Inertia.FromDynamicParameters(theta[10 * (j - 1) : 10 * j])
+        return self._rebuilt(model, self.parameter_error)
+
+    def with_parameter_error(
+        self,
+        dynamic: float = 0.0,
+        kinematic: float = 0.0,
+        *,
+        random: bool = False,
+        seed: int | None = None,
+    ) -> Robot:
+        """The *estimated* robot: parameters off by a relative error.
+
+        The paper's "95% of parametric uncertainty" is read as every parameter
+        off by 95% of its value.  With one uniform error e, ``dynamic=e`` gives
+        Θ̂ = (1 + e) Θ exactly: each body's mass and inertia are scaled by
+        1 + e and its centre of mass stays where it is (so ``dynamic=0.95``
+        gives Θ̂ = 1.95 Θ and ``dynamic=-0.95`` gives Θ̂ = 0.05 Θ), and the
+        estimate stays physically consistent.  ``kinematic=e`` scales the link
+        lengths (every joint placement and the task point's offset) by 1 + e,
+        which sets Ĵ; the centres of mass are not moved by it.
+
+        With ``random=True`` each physical parameter gets its own error drawn
+        uniformly from [−|e|, |e|]: per body the mass, each coordinate of the
+        centre of mass and the rotational inertia about the centre of mass (one
+        factor for the whole tensor, so it stays positive definite); per joint
+        its placement's length, and the task offset its own.
+
+        Parameters
+        ----------
+        dynamic, kinematic : float, optional
+            Relative errors, > −1 (uniform) or with |e| < 1 (random).
+        random : bool, optional
+            Draw per-parameter errors instead of one uniform error.
+        seed : int, optional
+            Seed of the draw (same seed, same robot).
+
+        Returns
+        -------
+        Robot
+            A new robot; this one is left untouched.
+        """
+        for label, e in (("dynamic", dynamic), ("kinematic", kinematic)):
+            if not math.isfinite(e) or e <= -1.0 or (random and abs(e) >= 1.0):
+                raise ValueError(
+                    f"{label} parameter error must be a finite relative error > -1 "
+                    f"(and |e| < 1 when random=True, so every factor stays positive), got {e!r}"
+                )
+        rng = np.random.default_rng(seed)
+
+        def factor(e, size=None):
+            return 1.0 + (rng.uniform(-abs(e), abs(e), size) if random else e)
+
+        model = pin.Model(self.model)
+        for j in range(1, model.njoints):
+            body = model.inertias[j]
+            if random:
+                model.inertias[j] = pin.Inertia(
+                    factor(dynamic) * body.mass,
+                    factor(dynamic, 3) * body.lever,
+                    factor(dynamic) * body.inertia,
+                )
+            else:
+                model.inertias[j] = pin.Inertia.FromDynamicParameters(
+                    factor(dynamic) * body.toDynamicParameters()
+                )
+            placement = model.jointPlacements[j]
+            model.jointPlacements[j] = pin.SE3(
+                placement.rotation, factor(kinematic) * placement.translation
+            )
+        task = model.frames[self.frame_id]
+        task.placement = pin.SE3(
+            task.placement.rotation, factor(kinematic) * task.placement.translation
+        )
+        model.frames[self.frame_id] = task
+        error = ParameterError(float(dynamic), float(kinematic), bool(random), seed)
+        return self._rebuilt(model, error)
+
+    def _rebuilt(self, model: pin.Model, error: ParameterError) -> Robot:
+        """A robot on ``model`` with this robot's task definition."""
+        return Robot(
+            model,
+            self.model.frames[self.frame_id].name,
+            axes=self.axes,
+            gravity=self.gravity,
+            name=self.name,
+            source=self.source,
+            rcond_min=self.rcond_min,
+            parameter_error=error,
+        )

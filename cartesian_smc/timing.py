@@ -1,0 +1,68 @@
+"""Timing helpers shared by the benchmark scripts and the notebooks.
+
+A benchmark here is a median over many repeats, never an assertion: the
+machines are shared and noisy, so only medians and ratios measured in the
+same run are reported.
+"""
+
+from __future__ import annotations
+
+import statistics
+import timeit
+from dataclasses import dataclass
+
+__all__ = ["Timing", "measure", "format_table"]
+
+
+@dataclass(frozen=True)
+class Timing:
+    """Per-call cost of one function.
+
+    Attributes
+    ----------
+    name : str
+        What was timed.
+    median, q1, q3 : float
+        Median and quartiles of the per-call time over the repeats (µs).
+    repeats, number : int
+        Repeats, and calls per repeat.
+    """
+
+    name: str
+    median: float
+    q1: float
+    q3: float
+    repeats: int
+    number: int
+
+    def as_dict(self) -> dict:
+        return dict(self.__dict__)
+
+
+def measure(name: str, fn, repeats: int = 50, number: int = 200) -> Timing:
+    """Time ``fn()``: ``repeats`` batches of ``number`` calls, per-call µs.
+
+    Parameters
+    ----------
+    name : str
+        Label of the measurement.
+    fn : callable
+        Function of no argument.
+    repeats : int, optional
+        Number of batches; the statistics are over batches.
+    number : int, optional
+        Calls per batch.
+    """
+    fn()  # warm up
+    per_call = [t / number * 1e6 for t in timeit.repeat(fn, repeat=repeats, number=number)]
+    q1, median, q3 = statistics.quantiles(per_call, n=4) if repeats > 1 else per_call * 3
+    return Timing(name, median, q1, q3, repeats, number)
+
+
+def format_table(rows, headers) -> str:
+    """A plain-text table: ``rows`` of already formatted cells."""
+    widths = [max(len(str(c)) for c in col) for col in zip(headers, *rows, strict=True)]
+    line = "  ".join(f"{{:<{w}}}" for w in widths)
+    out = [line.format(*headers), line.format(*("-" * w for w in widths))]
+    out += [line.format(*map(str, r)) for r in rows]
+    return "\n".join(out)
