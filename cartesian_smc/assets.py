@@ -42,15 +42,17 @@ def urdf_path(name: str = PAPER_ARM_URDF) -> Path:
     return path
 
 
-def paper_arm(gravity: str = "in_plane", **kwargs) -> Robot:
+def paper_arm(gravity: str = "normal", **kwargs) -> Robot:
     """The two-link planar arm of the paper's Table 1, task point at its tip.
 
     Parameters
     ----------
-    gravity : {"in_plane", "normal"} or array-like, shape (3,), optional
-        ``"in_plane"`` (default): the arm moves in a vertical plane, gravity
-        along −y.  ``"normal"``: the plane is horizontal, gravity along −z does
-        no work.  The paper does not say which; see README.md.
+    gravity : {"normal", "in_plane"} or array-like, shape (3,), optional
+        ``"normal"`` (default): the plane of motion is horizontal, gravity along
+        −z does no work.  ``"in_plane"``: the plane is vertical, gravity along
+        −y.  The paper does not say which; the default is the reading under
+        which its Case 1 claim holds (see README.md and the report's
+        ambiguity study).
     **kwargs
         Passed to :meth:`Robot.from_urdf`.
     """

@@ -1,9 +1,32 @@
-"""Command-line interface: ``cartesian-smc``."""
+"""Command-line interface: ``cartesian-smc``.
+
+``cartesian-smc reproduce --out DIR``
+    The paper's three experiments: data, figures, summary and report.
+``cartesian-smc simulate --controller {case1,case2,tbg} [options] --out DIR``
+    One run, with any gain or scenario setting changed.
+``cartesian-smc describe``
+    The paper's arm as loaded from its URDF.
+"""
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
+import time
+
+from .errors import CartesianSMCError
+
+
+def _floats(text: str):
+    """'60' -> 60.0, '50,20' -> (50.0, 20.0)."""
+    try:
+        values = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected a number or comma-separated numbers, got {text!r}"
+        ) from None
+    return values[0] if len(values) == 1 else values
 
 
 def _describe(args) -> int:
@@ -16,26 +39,161 @@ def _describe(args) -> int:
     return 0
 
 
+def _reproduce(args) -> int:
+    from .reproduce import reproduce
+
+    start = time.perf_counter()
+    reproduce(args.out, ambiguities=args.ambiguities, workers=args.workers)
+    print(f"done in {time.perf_counter() - start:.1f} s; open {args.out}/report.md")
+    return 0
+
+
+def _simulate(args) -> int:
+    from . import plots
+    from .experiments import Scenario, run
+    from .files import write_text
+    from .metrics import summarize
+
+    gains = {
+        k: getattr(args, k)
+        for k in ("K_d", "alpha", "Gamma", "gamma_p", "kappa", "t_b")
+        if getattr(args, k) is not None
+    }
+    scenario = Scenario(
+        args.controller,
+        gains=gains,
+        dynamic_error=args.dynamic_error,
+        kinematic_error=args.kinematic_error,
+        gravity=args.gravity,
+        period=args.period,
+        q0=tuple(args.q0),
+        dt=args.dt,
+        duration=args.duration,
+        sign=args.sign,
+        sign_width=args.sign_width,
+        name=args.controller,
+    )
+    result = run(scenario)
+    written = [result.save(args.out / f"{args.controller}.npz")]
+    written.append(plots.save(plots.tracking_figure(result), args.out / f"{args.controller}.png"))
+    written.append(
+        plots.save(plots.inputs_figure([result]), args.out / f"{args.controller}_inputs.png")
+    )
+    written.append(
+        write_text(
+            args.out / "summary.json",
+            json.dumps({"run": summarize(result), "scenario": scenario.as_dict()}, indent=2),
+        )
+    )
+    for path in written:
+        print(f"wrote {path}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``cartesian-smc``."""
+    from pathlib import Path
+
     parser = argparse.ArgumentParser(
         prog="cartesian-smc",
-        description="Cartesian tracking controllers for manipulators with uncertain models.",
+        description="Cartesian tracking controllers for manipulators with uncertain models "
+        "(García-Rodríguez and Zegers), on Pinocchio.",
     )
     sub = parser.add_subparsers(dest="command", required=True)
+
     describe = sub.add_parser("describe", help="print the paper's arm as loaded from its URDF")
     describe.add_argument(
         "--gravity",
-        choices=["in_plane", "normal"],
-        default="in_plane",
-        help="gravity in the plane of motion (default) or normal to it",
+        choices=["normal", "in_plane"],
+        default="normal",
+        help="gravity normal to the plane of motion (default) or in it",
     )
     describe.set_defaults(func=_describe)
+
+    rep = sub.add_parser(
+        "reproduce",
+        help="run the paper's experiments; write figures, data, summary.json and report.md",
+        description="Run the paper's three experiments (Table 2 gains) and "
+        "the theory-conforming variants; write the recorded "
+        "results (.npz), the figures of Figs. 2-5 (.png), "
+        "summary.json and report.md into DIR.",
+    )
+    rep.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
+    rep.add_argument(
+        "--ambiguities",
+        action="store_true",
+        help="also rerun under every reading of what the paper leaves open (adds about 20 s)",
+    )
+    rep.add_argument("--workers", type=int, default=2, help="processes (default 2)")
+    rep.set_defaults(func=_reproduce)
+
+    sim = sub.add_parser(
+        "simulate",
+        help="one closed-loop run",
+        description="One run of one controller; unspecified settings take "
+        "the paper's values (Table 2 gains, 95%% error).",
+    )
+    sim.add_argument("--controller", choices=["case1", "case2", "tbg"], required=True)
+    sim.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
+    for name, unit in (
+        ("K_d", "N·m·s/rad"),
+        ("alpha", "1/s"),
+        ("Gamma", "-"),
+        ("gamma_p", "m/s²"),
+        ("kappa", "1/s"),
+        ("t_b", "s"),
+    ):
+        sim.add_argument(
+            f"--{name}",
+            type=_floats,
+            metavar="V[,V]",
+            help=f"gain {name} ({unit}); one value or one per axis",
+        )
+    sim.add_argument(
+        "--dynamic-error",
+        type=float,
+        default=0.95,
+        help="relative error of the dynamic parameters (default 0.95)",
+    )
+    sim.add_argument(
+        "--kinematic-error",
+        type=float,
+        default=0.95,
+        help="relative error of the link lengths in Ĵ (default 0.95)",
+    )
+    sim.add_argument("--gravity", choices=["normal", "in_plane"], default="normal")
+    sim.add_argument("--period", type=float, default=3.0, help="circle period, s (default 3)")
+    sim.add_argument(
+        "--q0",
+        type=float,
+        nargs=2,
+        default=(-0.5, 0.9),
+        metavar=("Q1", "Q2"),
+        help="initial joint position, rad",
+    )
+    sim.add_argument("--dt", type=float, default=1e-3, help="RK4 step, s (default 0.001)")
+    sim.add_argument("--duration", type=float, default=3.0, help="s (default 3)")
+    sim.add_argument(
+        "--sign",
+        choices=["exact", "smooth"],
+        default="exact",
+        help="sgn of eq. (13), or tanh(S/width)",
+    )
+    sim.add_argument(
+        "--sign-width", type=float, default=1e-3, help="boundary layer of the smooth sign, m/s"
+    )
+    sim.set_defaults(func=_simulate)
     return parser
 
 
 def main(argv=None) -> int:
+    """Entry point; returns the exit status (2 for a refused input)."""
     args = build_parser().parse_args(argv)
-    return args.func(args)
+    try:
+        return args.func(args)
+    except (CartesianSMCError, ValueError, FileNotFoundError) as exc:
+        print(f"cartesian-smc: error: {exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

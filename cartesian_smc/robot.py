@@ -41,6 +41,7 @@ path, after the boundary has checked once.
 from __future__ import annotations
 
 import functools
+import hashlib
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
@@ -362,6 +363,23 @@ class Robot:
     def task_offset(self) -> np.ndarray:
         """Position of the task point in its parent joint frame (m), shape (3,)."""
         return self.model.frames[self.frame_id].placement.translation.copy()
+
+    @property
+    def fingerprint(self) -> str:
+        """Short digest of the kinematics (joint and task placements), shape-independent.
+
+        Two robots with the same fingerprint draw the same arm; results record
+        it so that a result is never shown on another robot.
+        """
+        parts = [self.model.name, str(self.n), self.axis_names]
+        parts += [
+            np.round(self.model.jointPlacements[j].homogeneous, 9).tobytes().hex()
+            for j in range(1, self.model.njoints)
+        ]
+        parts.append(
+            np.round(self.model.frames[self.frame_id].placement.homogeneous, 9).tobytes().hex()
+        )
+        return hashlib.sha1("|".join(parts).encode()).hexdigest()[:16]
 
     def __repr__(self) -> str:
         return (

@@ -19,7 +19,9 @@ def _robots():
     ]
 
 
-@pytest.fixture(params=range(4), ids=["paper", "paper-horizontal", "double_pendulum", "estimated"])
+@pytest.fixture(
+    params=range(4), ids=["paper-vertical", "paper-horizontal", "double_pendulum", "estimated"]
+)
 def robot(request):
     return _robots()[request.param]
 
@@ -81,7 +83,7 @@ def test_paper_arm_against_textbook_formulas():
     """H, C, g of a two-link planar arm (e.g. Spong, Hutchinson & Vidyasagar),
     written from Table 1 alone, without Pinocchio."""
     m1, m2, l1, lc1, lc2, I1, I2, g0 = 8.0, 5.0, 0.5, 0.19, 0.12, 0.02, 0.16, 9.80665
-    arm = paper_arm()
+    arm = paper_arm(gravity="in_plane")
     for q, v, _ in random_states(2, seed=6):
         c2, s2 = np.cos(q[1]), np.sin(q[1])
         H = np.array(
@@ -105,4 +107,4 @@ def test_paper_arm_against_textbook_formulas():
         np.testing.assert_allclose(arm.coriolis(q, v) @ v, C @ v, atol=1e-12)
         np.testing.assert_allclose(arm.coriolis(q, v), C, atol=1e-12)
         np.testing.assert_allclose(arm.gravity_torque(q), g, atol=1e-12)
-    np.testing.assert_allclose(paper_arm(gravity="normal").gravity_torque(q), 0, atol=1e-14)
+    np.testing.assert_allclose(paper_arm().gravity_torque(q), 0, atol=1e-14)

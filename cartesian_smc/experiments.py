@@ -1,0 +1,179 @@
+"""Scenarios: everything that determines one run, and the paper's three experiments.
+
+A :class:`Scenario` (robot, parameter error, trajectory, controller and
+gains, initial state, dt, duration) fully determines one
+:class:`~cartesian_smc.result.Result`: same scenario, same numbers.
+
+The paper's experiments (Section 4): the Table 1 arm, q(0) = (−0.5, 0.9) rad,
+q̇(0) = 0, 3 s, 95% parameter error, the circle of radius 0.1 m about
+(0.55, 0) m, and the gains of Table 2 (its "k_p" column is κ):
+
+====== ========= ========= =========== ==== ===== =====
+case   K_d       α         γ_p         κ    Γ     t_b
+====== ========= ========= =========== ==== ===== =====
+case1  60, 60    25, 25    –           –    0.01  –
+case2  50, 20    30, 30    0.01, 0.01  20   –     –
+tbg    60, 60    2.2, 2.2  0.01, 0.01  20   –     0.4 s
+====== ========= ========= =========== ==== ===== =====
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field, replace
+
+from .assets import paper_arm
+from .controllers import AdaptiveCartesian, SlidingModeCartesian, SmoothSign, TimeBaseGenerator
+from .simulator import check_timing, simulate
+from .trajectory import Circle, check_workspace
+
+__all__ = ["Scenario", "paper_experiments", "PAPER_GAINS", "CONTROLLERS", "build", "run"]
+
+#: Controller names, in the paper's order.
+CONTROLLERS = ("case1", "case2", "tbg")
+
+#: Table 2 of the paper.
+PAPER_GAINS = {
+    "case1": {"K_d": (60.0, 60.0), "alpha": (25.0, 25.0), "Gamma": 0.01},
+    "case2": {"K_d": (50.0, 20.0), "alpha": (30.0, 30.0), "gamma_p": (0.01, 0.01), "kappa": 20.0},
+    "tbg": {
+        "K_d": (60.0, 60.0),
+        "alpha": (2.2, 2.2),
+        "gamma_p": (0.01, 0.01),
+        "kappa": 20.0,
+        "t_b": 0.4,
+    },
+}
+
+_GAIN_NAMES = {
+    "case1": {"K_d", "alpha", "Gamma"},
+    "case2": {"K_d", "alpha", "gamma_p", "kappa"},
+    "tbg": {"K_d", "alpha", "gamma_p", "kappa", "t_b", "epsilon", "delta", "after"},
+}
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """Everything that determines one closed-loop run.
+
+    Attributes
+    ----------
+    controller : {"case1", "case2", "tbg"}
+        Which controller.
+    gains : dict
+        Its gains (see :data:`PAPER_GAINS` for the names); missing ones take
+        Table 2's values.
+    dynamic_error, kinematic_error : float
+        Relative parameter errors of the estimated robot (0.95 = +95%).
+        Case 1 always gets the exact kinematics (it needs the exact J).
+    random_error : bool
+        Per-parameter random errors (seeded by ``seed``) instead of uniform ones.
+    seed : int
+        Seed of the random parameter errors.
+    gravity : {"normal", "in_plane"}
+        Gravity normal to the plane of motion (default) or in it.
+    period : float
+        Period of the circle (s).
+    q0, v0 : tuple of float
+        Initial joint position (rad) and velocity (rad/s).
+    dt, duration : float
+        RK4 step and length of the run (s).
+    sign : {"exact", "smooth"}
+        sgn(·) of eq. (13), or tanh(·/``sign_width``).
+    sign_width : float
+        Boundary layer of the smooth sign (m/s).
+    name : str
+        Label of the run.
+    """
+
+    controller: str
+    gains: dict = field(default_factory=dict)
+    dynamic_error: float = 0.95
+    kinematic_error: float = 0.95
+    random_error: bool = False
+    seed: int = 0
+    gravity: str = "normal"
+    period: float = 3.0
+    q0: tuple = (-0.5, 0.9)
+    v0: tuple = (0.0, 0.0)
+    dt: float = 1e-3
+    duration: float = 3.0
+    sign: str = "exact"
+    sign_width: float = 1e-3
+    name: str = ""
+
+    def __post_init__(self):
+        if self.controller not in CONTROLLERS:
+            raise ValueError(f"controller must be one of {CONTROLLERS}, got {self.controller!r}")
+        unknown = set(self.gains) - _GAIN_NAMES[self.controller]
+        if unknown:
+            raise ValueError(
+                f"unknown gains {sorted(unknown)} for {self.controller}; "
+                f"known: {sorted(_GAIN_NAMES[self.controller])}"
+            )
+        if self.sign not in ("exact", "smooth"):
+            raise ValueError(f"sign must be 'exact' or 'smooth', got {self.sign!r}")
+        check_timing(self.dt, self.duration)
+        object.__setattr__(self, "gains", {**PAPER_GAINS[self.controller], **self.gains})
+        object.__setattr__(self, "name", self.name or self.controller)
+
+    def replace(self, **changes) -> Scenario:
+        """A copy with some fields changed (gains are merged, not replaced)."""
+        if "gains" in changes:
+            changes["gains"] = {**self.gains, **changes["gains"]}
+        return replace(self, **changes)
+
+    def as_dict(self) -> dict:
+        """JSON-ready settings."""
+        d = asdict(self)
+        d["gains"] = {k: list(v) if isinstance(v, tuple) else v for k, v in self.gains.items()}
+        d["q0"], d["v0"] = list(self.q0), list(self.v0)
+        return d
+
+
+def paper_experiments(**changes) -> dict:
+    """The paper's three experiments, by controller name, with optional changes."""
+    return {c: Scenario(c, name=c).replace(**changes) for c in CONTROLLERS}
+
+
+def build(scenario: Scenario):
+    """The (true robot, controller, trajectory) of a scenario.
+
+    The trajectory is checked against the true robot's workspace from q0
+    before anything runs (:func:`~cartesian_smc.trajectory.check_workspace`).
+    """
+    true = paper_arm(gravity=scenario.gravity)
+    trajectory = Circle(period=scenario.period)
+    check_workspace(true, trajectory, scenario.duration, scenario.q0)
+    g = scenario.gains
+    kinematic = 0.0 if scenario.controller == "case1" else scenario.kinematic_error
+    estimate = true.with_parameter_error(
+        scenario.dynamic_error, kinematic, random=scenario.random_error, seed=scenario.seed
+    )
+    if scenario.controller == "case1":
+        controller = AdaptiveCartesian(estimate, trajectory, g["K_d"], g["alpha"], g["Gamma"])
+    else:
+        if scenario.controller == "tbg":
+            tbg = {k: g[k] for k in ("epsilon", "delta", "after") if k in g}
+            alpha = TimeBaseGenerator(g["t_b"], g["alpha"], true.m, **tbg)
+        else:
+            alpha = g["alpha"]
+        sign = SmoothSign(scenario.sign_width) if scenario.sign == "smooth" else None
+        controller = SlidingModeCartesian(
+            estimate, trajectory, g["K_d"], alpha, g["gamma_p"], g["kappa"], sign=sign
+        )
+    return true, controller, trajectory
+
+
+def run(scenario: Scenario):
+    """Simulate a scenario; return its :class:`~cartesian_smc.result.Result`."""
+    true, controller, trajectory = build(scenario)
+    return simulate(
+        true,
+        controller,
+        trajectory,
+        scenario.q0,
+        scenario.v0,
+        dt=scenario.dt,
+        duration=scenario.duration,
+        scenario=scenario.as_dict(),
+    )

@@ -1,0 +1,79 @@
+"""The paper's figures (Figs. 2–5) and a path plot, from recorded results.
+
+Each function takes results and returns a matplotlib Figure; nothing here
+shows a window.  matplotlib is imported only in this module.
+"""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+__all__ = ["tracking_figure", "inputs_figure", "path_figure", "save"]
+
+_AXES = ("x", "y")
+_TITLES = {"case1": "Theorem 1", "case2": "Theorem 2", "tbg": "TBG"}
+
+
+def _label(result) -> str:
+    return result.scenario.get("name") or _TITLES.get(result.controller, result.controller)
+
+
+def tracking_figure(result, title: str | None = None):
+    """(a) phase plane Δx against Δẋ per axis, (b) Cartesian errors over time (Figs. 2, 3, 5)."""
+    title = title or _TITLES.get(result.controller, result.controller)
+    fig, (ax_phase, ax_err) = plt.subplots(1, 2, figsize=(10, 4), layout="constrained")
+    err, err_dot = result.error, result.error_dot
+    for i in range(err.shape[1]):
+        name = _AXES[i] if i < len(_AXES) else str(i)
+        ax_phase.plot(err[:, i], err_dot[:, i], label=f"Δ{name}")
+        ax_phase.plot(err[0, i], err_dot[0, i], "o", color=ax_phase.lines[-1].get_color())
+        ax_err.plot(result.t, err[:, i] * 1e3, label=f"Δ{name}")
+    ax_phase.set(xlabel="Δx (m)", ylabel="Δẋ (m/s)", title=f"(a) {title}: phase plane")
+    ax_err.set(xlabel="t (s)", ylabel="error (mm)", title=f"(b) {title}: Cartesian tracking errors")
+    t_b = result.scenario.get("gains", {}).get("t_b") if result.controller == "tbg" else None
+    if t_b:
+        ax_err.axvline(t_b, color="k", ls=":", lw=1, label=f"t_b = {t_b} s")
+    for ax in (ax_phase, ax_err):
+        ax.grid(alpha=0.3)
+        ax.legend()
+    return fig
+
+
+def inputs_figure(results):
+    """Control inputs per joint, one panel per result (Fig. 4)."""
+    fig, axes = plt.subplots(
+        1, len(results), figsize=(5 * len(results), 4), layout="constrained", squeeze=False
+    )
+    for ax, result, letter in zip(axes[0], results, "abcdefgh", strict=False):
+        for j in range(result.u.shape[1]):
+            ax.plot(result.t, result.u[:, j], label=f"u{j + 1}")
+        ax.set(xlabel="t (s)", ylabel="torque (N·m)", title=f"({letter}) {_label(result)}")
+        ax.grid(alpha=0.3)
+        ax.legend()
+    return fig
+
+
+def path_figure(results):
+    """The end-effector paths beside the desired circle, in the plane of motion."""
+    fig, ax = plt.subplots(figsize=(5.5, 5), layout="constrained")
+    ax.plot(results[0].x_d[:, 0], results[0].x_d[:, 1], "k--", lw=1, label="desired")
+    for result in results:
+        ax.plot(result.x[:, 0], result.x[:, 1], label=_label(result))
+    ax.plot(*results[0].x[0], "ko", ms=4)
+    ax.set(xlabel="x (m)", ylabel="y (m)", title="End-effector paths", aspect="equal")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    return fig
+
+
+def save(fig, path):
+    """Save a figure atomically as PNG and close it; return the path."""
+    from .files import atomic_path
+
+    with atomic_path(path, suffix=".png") as tmp:
+        fig.savefig(tmp, dpi=110, format="png")
+    plt.close(fig)
+    return path

@@ -1,0 +1,156 @@
+"""The paper's claims beside what the simulation measures.
+
+Each claim of Section 4 is a :class:`Claim` with a verdict computed from the
+recorded results — ``reproduced``, ``partly`` or ``not reproduced`` — by the
+rules written in :func:`assess`.  The rules use the 1 mm band of
+:data:`cartesian_smc.metrics.BAND`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .metrics import BAND, chattering, error_norm, settling_time, steady_window
+
+__all__ = [
+    "Claim",
+    "assess",
+    "render_claims",
+    "sliding_diagnostics",
+    "format_mm",
+    "format_settling",
+]
+
+REPRODUCED, PARTLY, NOT = "reproduced", "partly", "not reproduced"
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One claim of the paper and its measured counterpart."""
+
+    key: str
+    paper: str
+    measured: str
+    verdict: str
+
+
+def format_mm(x: float) -> str:
+    """A length in m, written in mm."""
+    return f"{x * 1e3:.3g} mm"
+
+
+def format_settling(t: float) -> str:
+    """A settling time in s, or "never" for NaN."""
+    return "never" if np.isnan(t) else f"{t:.3g} s"
+
+
+def _band(t: float) -> str:
+    return (
+        f"never within {format_mm(BAND)}"
+        if np.isnan(t)
+        else f"within {format_mm(BAND)} from t = {t:.3g} s"
+    )
+
+
+def claim_case1(r) -> Claim:
+    """Case 1: errors converge asymptotically to zero in a few seconds (Fig. 2b)."""
+    e, t_s = error_norm(r), settling_time(r)
+    verdict = REPRODUCED if not np.isnan(t_s) else PARTLY if e[-1] < e[0] / 10 else NOT
+    return Claim(
+        "case1",
+        "Theorem 1: the Cartesian errors converge asymptotically to zero in a few seconds (Fig. 2)",
+        f"{_band(t_s)}; final error {format_mm(e[-1])} (from {format_mm(e[0])})",
+        verdict,
+    )
+
+
+def claim_case2(r) -> Claim:
+    """Case 2: after about 2 s the end effector follows the trajectory (Fig. 3)."""
+    e, t_s = error_norm(r), settling_time(r)
+    rms = float(np.sqrt(np.mean(e[steady_window(r)] ** 2)))
+    if not np.isnan(t_s) and t_s <= 2.5:
+        verdict = REPRODUCED
+    else:
+        verdict = PARTLY if rms < 10 * BAND else NOT
+    return Claim(
+        "case2",
+        "Theorem 2: after about 2 s the end effector follows the desired trajectory (Fig. 3)",
+        f"{_band(t_s)}; RMS error over the last third {format_mm(rms)}",
+        verdict,
+    )
+
+
+def claim_smooth(case1, case2) -> Claim:
+    """Case 2's torques are smoother and chattering-free compared with Case 1's (Fig. 4)."""
+    c1, c2 = chattering(case1), chattering(case2)
+    smoother = bool(np.all(c2["total_variation"] < c1["total_variation"]))
+    quiet = bool(np.all(c2["hf_fraction"] < 0.01))
+    verdict = REPRODUCED if smoother and quiet else PARTLY if smoother or quiet else NOT
+    tv1 = ", ".join(f"{v:.3g}" for v in c1["total_variation"])
+    tv2 = ", ".join(f"{v:.3g}" for v in c2["total_variation"])
+    hf = ", ".join(f"{v:.2%}" for v in c2["hf_fraction"])
+    return Claim(
+        "smooth",
+        "Case 2's inputs are smoother and chattering-free compared with Case 1's (Fig. 4)",
+        f"torque total variation {tv2} N·m/s (Case 2) against {tv1} N·m/s (Case 1); "
+        f"Case 2's power above 50 Hz: {hf}",
+        verdict,
+    )
+
+
+def claim_tbg(r) -> Claim:
+    """TBG: the errors converge to zero at t_b = 0.4 s (Fig. 5)."""
+    t_b = float(r.scenario.get("gains", {}).get("t_b", 0.4))
+    e = error_norm(r)
+    k = int(np.searchsorted(r.t, t_b))
+    at, after = float(e[min(k, len(e) - 1)]), float(e[k:].max())
+    if at <= BAND and after <= BAND:
+        verdict = REPRODUCED
+    else:
+        verdict = PARTLY if at <= BAND or after < e[0] / 10 else NOT
+    return Claim(
+        "tbg",
+        f"TBG: the errors reach zero at the prescribed t_b = {t_b:g} s (Fig. 5)",
+        f"error {format_mm(at)} at t_b, at most {format_mm(after)} after it",
+        verdict,
+    )
+
+
+def assess(results: dict) -> list:
+    """The four claims for results keyed ``case1``, ``case2``, ``tbg``."""
+    return [
+        claim_case1(results["case1"]),
+        claim_case2(results["case2"]),
+        claim_smooth(results["case1"], results["case2"]),
+        claim_tbg(results["tbg"]),
+    ]
+
+
+def sliding_diagnostics(controller, result) -> dict:
+    """How well the sliding mode S_e = 0 of Theorem 2 holds in a run.
+
+    ζ is estimated as |d/dt (S_e + γ_p σ)|, the quantity that γ_p must
+    dominate for sliding (eqs. 27–29), by central differences.
+
+    Returns
+    -------
+    dict
+        ``max_abs_S_e`` (m/s) and the median and 95th percentile of ζ (m/s²), per axis.
+    """
+    S_e = controller.sliding_error(result)
+    m = S_e.shape[1]
+    zeta = np.abs(np.gradient(S_e + controller.gamma_p * result.z[:, :m], result.t, axis=0))
+    return {
+        "max_abs_S_e": np.abs(S_e).max(axis=0).tolist(),
+        "zeta_median": np.median(zeta, axis=0).tolist(),
+        "zeta_p95": np.percentile(zeta, 95, axis=0).tolist(),
+    }
+
+
+def render_claims(claims) -> str:
+    """A Markdown table of claims."""
+    lines = ["| claim of the paper | measured here | verdict |", "|---|---|---|"]
+    lines += [f"| {c.paper} | {c.measured} | **{c.verdict}** |" for c in claims]
+    return "\n".join(lines)

@@ -1,0 +1,302 @@
+"""Reproduce the paper's experiments into a folder: data, figures, summary, report.
+
+:func:`reproduce` runs the three experiments of Section 4 with Table 2's
+gains, plus the "theory-conforming" runs that show what the paper's claims
+need (a γ_p large enough for the sliding condition of eq. 29), and writes
+
+* ``<run>.npz`` — each recorded result (keys in :mod:`cartesian_smc.result`);
+* ``fig2_case1.png``, ``fig3_case2.png``, ``fig4_inputs.png``, ``fig5_tbg.png``
+  and ``paths.png`` — the paper's figures and the paths in the plane;
+* ``summary.json`` — the metrics of every run;
+* ``report.md`` — every claim beside the measured figure, with a verdict.
+
+With ``ambiguities=True`` it also reruns the experiments under every
+reading of what the paper leaves open and tabulates the verdicts.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+from .experiments import build, paper_experiments, run
+from .files import write_text
+from .metrics import BAND, summarize
+from .report import assess, format_mm, format_settling, render_claims, sliding_diagnostics
+
+__all__ = ["reproduce", "run_many", "THEORY_GAMMA_P", "AMBIGUITIES"]
+
+#: γ_p (m/s²) of the theory-conforming runs, above the ζ measured along them.
+THEORY_GAMMA_P = {"case2": 5.0, "tbg": 20.0}
+
+#: The paper's open questions: label, then the changes to every scenario.
+AMBIGUITIES = {
+    "as run (gravity normal, T = 3 s, +95%, α = 2.2 + TBG)": {},
+    "gravity in the plane (vertical arm)": {"gravity": "in_plane"},
+    "faster circle, T = 1.5 s": {"period": 1.5},
+    "slower circle, T = 6 s": {"period": 6.0},
+    "parameter error −95%": {"dynamic_error": -0.95, "kinematic_error": -0.95},
+    "TBG: α = 2.2 only after t_b (switch)": {"tbg_after": "switch"},
+    "smooth sign, tanh(S_e / 0.01 m/s)": {"sign": "smooth", "sign_width": 0.01},
+}
+
+
+def _run_one(scenario):
+    return run(scenario)
+
+
+def run_many(scenarios, workers: int = 2):
+    """Run scenarios, in parallel processes when ``workers > 1``; results in order."""
+    scenarios = list(scenarios)
+    if workers <= 1 or len(scenarios) < 2:
+        return [run(s) for s in scenarios]
+    with ProcessPoolExecutor(max_workers=min(workers, len(scenarios))) as pool:
+        return list(pool.map(_run_one, scenarios))
+
+
+def _scenarios(changes=None):
+    """The paper's three experiments and the two theory-conforming ones."""
+    changes = dict(changes or {})
+    after = changes.pop("tbg_after", None)
+    paper = paper_experiments(**changes)
+    if after:
+        paper["tbg"] = paper["tbg"].replace(gains={"after": after})
+    theory = {
+        f"{c}_theory": paper[c].replace(gains={"gamma_p": g}, name=f"{c}_theory")
+        for c, g in THEORY_GAMMA_P.items()
+    }
+    return {**paper, **theory}
+
+
+def _verdicts(results):
+    paper = {c: results[c] for c in ("case1", "case2", "tbg")}
+    theory = {**paper, "case2": results["case2_theory"], "tbg": results["tbg_theory"]}
+    return assess(paper), assess(theory)
+
+
+def reproduce(
+    out, *, ambiguities: bool = False, workers: int = 2, animations: bool = False, log=print
+):
+    """Run the experiments and write data, figures, summary and report into ``out``.
+
+    Parameters
+    ----------
+    out : str or Path
+        Output folder (created).
+    ambiguities : bool, optional
+        Also rerun under every reading of the paper's open questions.
+    workers : int, optional
+        Processes for the simulations.
+    animations : bool, optional
+        Also write a standalone HTML animation per experiment.
+    log : callable, optional
+        Where progress lines go.
+
+    Returns
+    -------
+    list of Path
+        The files written.
+    """
+    from . import plots
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    written, timing = [], {}
+    start = time.perf_counter()
+    scenarios = _scenarios()
+    results = dict(zip(scenarios, run_many(scenarios.values(), workers), strict=True))
+    timing["simulation_s"] = time.perf_counter() - start
+    for name, result in results.items():
+        written.append(result.save(out / f"{name}.npz"))
+
+    start = time.perf_counter()
+    figures = {
+        "fig2_case1.png": plots.tracking_figure(results["case1"]),
+        "fig3_case2.png": plots.tracking_figure(results["case2"]),
+        "fig4_inputs.png": plots.inputs_figure([results["case1"], results["case2"]]),
+        "fig5_tbg.png": plots.tracking_figure(results["tbg"]),
+        "fig5_tbg_theory.png": plots.tracking_figure(
+            results["tbg_theory"], f"TBG, γ_p = {THEORY_GAMMA_P['tbg']:g}"
+        ),
+        "paths.png": plots.path_figure([results[c] for c in ("case1", "case2", "tbg")]),
+    }
+    written += [plots.save(fig, out / name) for name, fig in figures.items()]
+    timing["figures_s"] = time.perf_counter() - start
+
+    if animations:
+        from .visualize import write_animation
+
+        start = time.perf_counter()
+        for name in ("case1", "case2", "tbg"):
+            written.append(write_animation(results[name], out / f"{name}.html"))
+        timing["animations_s"] = time.perf_counter() - start
+
+    summary = {name: summarize(r) for name, r in results.items()}
+    diagnostics = {}
+    for name in ("case2", "tbg", "case2_theory", "tbg_theory"):
+        controller = build(scenarios[name])[1]
+        diagnostics[name] = sliding_diagnostics(controller, results[name])
+        summary[name]["sliding"] = diagnostics[name]
+    ambiguity_rows = None
+    if ambiguities:
+        start = time.perf_counter()
+        ambiguity_rows = _ambiguity_study(workers, log)
+        timing["ambiguities_s"] = time.perf_counter() - start
+    written.append(
+        write_text(
+            out / "summary.json",
+            json.dumps(
+                {
+                    "runs": summary,
+                    "scenarios": {n: s.as_dict() for n, s in scenarios.items()},
+                    "timing": timing,
+                },
+                indent=2,
+                allow_nan=True,
+            ),
+        )
+    )
+    written.append(
+        write_text(out / "report.md", _report(results, scenarios, diagnostics, ambiguity_rows))
+    )
+    for path in written:
+        log(f"wrote {path}")
+    return written
+
+
+def _ambiguity_study(workers, log):
+    """Verdicts of the four claims under each reading of the paper."""
+    rows = []
+    for label, changes in AMBIGUITIES.items():
+        scenarios = _scenarios(changes)
+        results = dict(zip(scenarios, run_many(scenarios.values(), workers), strict=True))
+        paper, theory = _verdicts(results)
+        rows.append((label, paper, theory))
+        log(f"ambiguity: {label}: " + ", ".join(c.verdict for c in paper))
+    return rows
+
+
+def _report(results, scenarios, diagnostics, ambiguity_rows) -> str:
+    paper_claims, theory_claims = _verdicts(results)
+    s = scenarios["case1"]
+    lines = [
+        "# Reproduction report",
+        "",
+        "García-Rodríguez and Zegers, *Cartesian Controllers for Tracking of Robot "
+        "Manipulators under Parametric Uncertainties*, Section 4, reproduced with "
+        "cartesian_smc (Pinocchio, fixed-step RK4).",
+        "",
+        "## Set-up",
+        "",
+        f"- Arm of Table 1 (`urdf/planar_2dof.urdf`), gravity {s.gravity!r} "
+        "(normal to the plane: the paper does not say; see the ambiguity study).",
+        f"- q(0) = {list(s.q0)} rad, q̇(0) = 0, {s.duration:g} s at dt = {s.dt * 1e3:g} ms.",
+        f"- Circle of radius 0.1 m about (0.55, 0) m, one revolution every {s.period:g} s "
+        "(the paper does not state the speed).",
+        f"- Parameter error {s.dynamic_error:+.0%}: Θ̂ = {1 + s.dynamic_error:g} Θ for every "
+        f"controller, link lengths ×{1 + s.kinematic_error:g} for Ĵ (Case 2, TBG); Case 1 "
+        "uses the exact J, as Theorem 1 requires.",
+        "- Gains of Table 2; after t_b the TBG gain is α₂ = 2.2 + the TBG term (which is "
+        "zero there).",
+        f"- Verdicts use a {BAND * 1e3:g} mm error band.",
+        "",
+        "## The paper's claims, with the paper's gains",
+        "",
+        render_claims(paper_claims),
+        "",
+        "## What the claims need: γ_p above ζ (eq. 29)",
+        "",
+        "Theorem 2's sliding mode S_e = 0 holds only while γ_p > ζ, where ζ bounds the "
+        "time derivative of J(Ŝ_r2 + ΔJ Ẋ_r2) (eqs. 27–29). Measured along each run "
+        "(ζ ≈ |d/dt (S_e + γ_p σ)|, per axis):",
+        "",
+        "| run | γ_p (m/s²) | ζ median (m/s²) | ζ 95th pct (m/s²) | max abs S_e (m/s) |",
+        "|---|---|---|---|---|",
+    ]
+    for name, d in diagnostics.items():
+        gamma = scenarios[name].gains["gamma_p"]
+        gamma = gamma[0] if isinstance(gamma, (list, tuple)) else gamma
+        lines.append(
+            f"| {name} | {gamma:g} | "
+            + " | ".join(
+                ", ".join(f"{v:.3g}" for v in d[k])
+                for k in ("zeta_median", "zeta_p95", "max_abs_S_e")
+            )
+            + " |"
+        )
+    lines += [
+        "",
+        "With Table 2's γ_p = 0.01 m/s², ζ is two to three orders of magnitude larger: the "
+        "sign term cannot hold S_e at zero, σ grows by at most 0.01 m/s per second, and the "
+        "closed loop is in effect the PD-like law u = −K_d2 (q̇ − Ĵ⁻¹(ẋ_d − α₂Δx + S_d)) "
+        "acting through a Jacobian that is wrong by 95%: the error settles to a few "
+        "millimetres instead of zero. With γ_p raised to the measured ζ "
+        f"(γ_p = {THEORY_GAMMA_P['case2']:g} m/s² for Case 2, "
+        f"{THEORY_GAMMA_P['tbg']:g} m/s² for the TBG; the table above shows how far S_e "
+        "then stays from zero), the same gains otherwise give:",
+        "",
+        render_claims(theory_claims),
+        "",
+        "The price of sliding with the exact sgn(·) at a fixed step: σ̇ switches every "
+        "step, so γ_p σ and the torque carry a ripple of order K_d Ĵ⁻¹ γ_p dt, visible as "
+        'power above 50 Hz. The paper\'s "chattering-free" holds for the torques of its own '
+        "gains, where the sliding mode is not active; a smooth sign (``--sign smooth``) "
+        "removes the ripple.",
+        "",
+        "## Metrics of every run",
+        "",
+        "| run | settling (1 mm) | RMS error, last third | max error, last third | "
+        "peak torque (N·m) | torque TV (N·m/s) | power > 50 Hz | energy (N²m²s) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for name, r in results.items():
+        m = summarize(r)
+        lines.append(
+            f"| {name} | {format_settling(m['settling_time_s'])} | {format_mm(m['rms_error_m'])} | "
+            f"{format_mm(m['max_error_m'])} | "
+            + ", ".join(f"{v:.3g}" for v in m["peak_torque_Nm"])
+            + " | "
+            + ", ".join(f"{v:.3g}" for v in m["torque_total_variation_Nm_per_s"])
+            + " | "
+            + ", ".join(f"{v:.1%}" for v in m["torque_hf_fraction"])
+            + " | "
+            + f"{m['control_energy_N2m2s']:.3g} |"
+        )
+    lines += ["", "## Ambiguities of the paper", ""]
+    if ambiguity_rows is None:
+        lines.append(
+            "Not run: `cartesian-smc reproduce --ambiguities` reruns the experiments "
+            "under every reading of what the paper leaves open (gravity, circle speed, "
+            "sign of the error, gain after t_b, sign function)."
+        )
+    else:
+        keys = [c.key for c in ambiguity_rows[0][1]]
+        lines += [
+            "Verdicts with the paper's gains / with the theory-conforming γ_p:",
+            "",
+            "| reading | " + " | ".join(keys) + " |",
+            "|---|" + "---|" * len(keys),
+        ]
+        for label, paper, theory in ambiguity_rows:
+            lines.append(
+                f"| {label} | "
+                + " | ".join(
+                    f"{a.verdict} / {b.verdict}" for a, b in zip(paper, theory, strict=True)
+                )
+                + " |"
+            )
+    lines += [
+        "",
+        "## Figures",
+        "",
+        "![Fig. 2](fig2_case1.png)",
+        "![Fig. 3](fig3_case2.png)",
+        "![Fig. 4](fig4_inputs.png)",
+        "![Fig. 5](fig5_tbg.png)",
+        "![Fig. 5, theory-conforming](fig5_tbg_theory.png)",
+        "![Paths](paths.png)",
+        "",
+    ]
+    return "\n".join(lines)

@@ -1,0 +1,145 @@
+"""The record of one closed-loop run, and its ``.npz`` file.
+
+Keys of a saved result (N samples, n joints, m task axes, n_z controller
+states); all arrays in SI units:
+
+========== ========== ===========================================================
+key        shape      meaning
+========== ========== ===========================================================
+t          (N,)       time (s)
+q, v       (N, n)     joint position (rad) and velocity (rad/s)
+x, xdot    (N, m)     measured task position (m) and velocity (m/s)
+x_d        (N, m)     desired position (m)
+xdot_d     (N, m)     desired velocity (m/s)
+u          (N, n)     joint torque (N·m) applied from t[k] to t[k+1]
+z          (N, n_z)   controller state (Θ̂ for Case 1; σ and S_x(t₀) for Case 2)
+meta       ()         JSON text: controller, robot, status, message, scenario
+========== ========== ===========================================================
+"""
+
+from __future__ import annotations
+
+import json
+import zipfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .files import atomic_path
+
+__all__ = ["Result", "ARRAY_KEYS"]
+
+#: The array fields of a result, in order.
+ARRAY_KEYS = ("t", "q", "v", "x", "xdot", "x_d", "xdot_d", "u", "z")
+
+
+@dataclass(frozen=True)
+class Result:
+    """A recorded run; arrays are read-only.
+
+    Attributes
+    ----------
+    t, q, v, x, xdot, x_d, xdot_d, u, z : ndarray
+        See the module docstring.
+    controller : str
+        ``"case1"``, ``"case2"`` or ``"tbg"``.
+    robot : str
+        Name of the true robot.
+    robot_fingerprint : str
+        Digest of the true robot's kinematics, to refuse mixing robots.
+    status : str
+        ``"complete"``, or ``"stopped"`` for the partial result of a failed run.
+    message : str
+        Why a run stopped (empty when complete).
+    scenario : dict
+        The settings that produced it.
+    state_labels : list of str
+        Names of the columns of ``z``.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    x: np.ndarray
+    xdot: np.ndarray
+    x_d: np.ndarray
+    xdot_d: np.ndarray
+    u: np.ndarray
+    z: np.ndarray
+    controller: str
+    robot: str
+    robot_fingerprint: str = ""
+    status: str = "complete"
+    message: str = ""
+    scenario: dict = field(default_factory=dict)
+    state_labels: list = field(default_factory=list)
+
+    def __post_init__(self):
+        for key in ARRAY_KEYS:
+            a = np.array(getattr(self, key), dtype=float)
+            a.setflags(write=False)
+            object.__setattr__(self, key, a)
+        lengths = {key: len(getattr(self, key)) for key in ARRAY_KEYS}
+        if len(set(lengths.values())) != 1:
+            raise ValueError(f"result arrays differ in length: {lengths}")
+
+    @property
+    def error(self) -> np.ndarray:
+        """Cartesian tracking error Δx = x − x_d (m), shape (N, m)."""
+        return self.x - self.x_d
+
+    @property
+    def error_dot(self) -> np.ndarray:
+        """Velocity error Δẋ = ẋ − ẋ_d (m/s), shape (N, m)."""
+        return self.xdot - self.xdot_d
+
+    @property
+    def meta(self) -> dict:
+        """The non-array fields, as a JSON-ready dict."""
+        return {
+            "controller": self.controller,
+            "robot": self.robot,
+            "robot_fingerprint": self.robot_fingerprint,
+            "status": self.status,
+            "message": self.message,
+            "scenario": self.scenario,
+            "state_labels": list(self.state_labels),
+        }
+
+    def save(self, path) -> Path:
+        """Write the result to ``path`` (``.npz``) atomically; return the path."""
+        path = Path(path)
+        with atomic_path(path, suffix=".npz") as tmp:
+            with open(tmp, "wb") as fh:
+                np.savez_compressed(
+                    fh, meta=json.dumps(self.meta), **{k: getattr(self, k) for k in ARRAY_KEYS}
+                )
+        return path
+
+    @classmethod
+    def load(cls, path) -> Result:
+        """Read a result written by :meth:`save`.
+
+        Raises
+        ------
+        FileNotFoundError
+            No such file (the message names it).
+        ValueError
+            The file is not a result (corrupt, truncated, or missing keys).
+        """
+        path = Path(path)
+        if not path.is_file():
+            raise FileNotFoundError(f"result file not found: {str(path)!r}")
+        try:
+            with np.load(path, allow_pickle=False) as npz:
+                missing = [k for k in (*ARRAY_KEYS, "meta") if k not in npz.files]
+                if missing:
+                    raise ValueError(f"result file {str(path)!r} lacks the keys {missing}")
+                arrays = {k: npz[k] for k in ARRAY_KEYS}
+                meta = json.loads(str(npz["meta"]))
+        except (OSError, zipfile.BadZipFile, json.JSONDecodeError, EOFError) as exc:
+            raise ValueError(
+                f"result file {str(path)!r} is corrupt or not a result: {exc}"
+            ) from exc
+        return cls(**arrays, **meta)

@@ -1,0 +1,167 @@
+"""The closed loop: true plant, controller, and fixed-step RK4.
+
+The state integrated is s = (q, q̇, z): joint position (rad), velocity
+(rad/s) and the controller's internal state.  At every RK4 stage the plant's
+task point is measured (x = f(q), ẋ = J q̇ of the *true* robot), the
+controller returns u and ż, and the true robot's forward dynamics (ABA)
+gives q̈.  The simulator knows nothing of sliding modes or regressors.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .errors import SimulationError, SingularJacobianError, format_vector
+from .integrators import rk4_step
+from .result import Result
+
+__all__ = ["simulate", "check_timing", "MAX_SPEED"]
+
+#: Joint speed (rad/s) beyond which a run is declared diverged.
+MAX_SPEED = 1e3
+
+
+def check_timing(dt, duration) -> int:
+    """Validate the step and the duration; return the number of steps.
+
+    Raises
+    ------
+    ValueError
+        dt ≤ 0, duration ≤ 0, or a duration that is not a whole number of steps.
+    """
+    dt, duration = float(dt), float(duration)
+    if not (math.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt must be > 0 s, got {dt!r}")
+    if not (math.isfinite(duration) and duration > 0):
+        raise ValueError(f"duration must be > 0 s, got {duration!r}")
+    steps = round(duration / dt)
+    if abs(steps * dt - duration) > 1e-9 * max(1.0, duration):
+        raise ValueError(
+            f"duration {duration!r} s is not a multiple of dt {dt!r} s "
+            f"({duration / dt:.6g} steps); choose a duration of k·dt"
+        )
+    return steps
+
+
+def _initial(plant, q0, v0):
+    q0 = np.array(q0, dtype=float)
+    v0 = np.zeros(plant.n) if v0 is None else np.array(v0, dtype=float)
+    for label, a in (("q0", q0), ("v0", v0)):
+        if a.shape != (plant.n,) or not np.all(np.isfinite(a)):
+            raise ValueError(f"{label} must be {plant.n} finite numbers, got {a.tolist()}")
+    return q0, v0
+
+
+def simulate(
+    plant,
+    controller,
+    trajectory,
+    q0,
+    v0=None,
+    *,
+    dt=1e-3,
+    duration=3.0,
+    scenario=None,
+    max_speed: float = MAX_SPEED,
+) -> Result:
+    """Run the closed loop with classic RK4 at a fixed step.
+
+    Parameters
+    ----------
+    plant : Robot
+        The true robot.
+    controller : object
+        A controller (see :mod:`cartesian_smc.controllers`).
+    trajectory : callable
+        ``trajectory(t) -> (x_d, xdot_d, xddot_d)``, recorded beside the motion.
+    q0, v0 : array-like, shape (n,)
+        Initial joint position (rad) and velocity (rad/s, default zero).
+    dt : float, optional
+        Step (s), > 0.
+    duration : float, optional
+        Length (s), a whole number of steps.
+    scenario : dict, optional
+        Settings recorded in the result.
+    max_speed : float, optional
+        Joint speed (rad/s) beyond which the run is declared diverged.
+
+    Returns
+    -------
+    Result
+        N = duration/dt + 1 samples, u[k] being the torque held on the step
+        that starts at t[k] (the last one is evaluated at the final state).
+
+    Raises
+    ------
+    SimulationError
+        A non-finite state, a joint speed above ``max_speed``, or a singular
+        (estimated) Jacobian on the way; ``.result`` holds the run up to the
+        last good step.
+    """
+    steps = check_timing(dt, duration)
+    q0, v0 = _initial(plant, q0, v0)
+    n = plant.n
+    x0, J0 = plant._position_jacobian(q0)
+    z0 = np.asarray(controller.initial_state(q0, v0, x0, J0 @ v0), dtype=float)
+    measure = plant._position_jacobian
+
+    def closed_loop(t, s):
+        q, v, z = s[:n], s[n : 2 * n], s[2 * n :]
+        x, J = measure(q)
+        xdot = J @ v
+        u, zdot = controller.torque(t, q, v, x, xdot, z)
+        return np.concatenate((v, plant._aba(q, v, u), zdot)), (x, xdot, u)
+
+    record = {key: [] for key in ("t", "s", "x", "xdot", "u")}
+
+    def result(status="complete", message=""):
+        s = np.array(record["s"]).reshape(len(record["t"]), -1)
+        desired = [trajectory(t)[:2] for t in record["t"]]
+        return Result(
+            t=record["t"],
+            q=s[:, :n],
+            v=s[:, n : 2 * n],
+            z=s[:, 2 * n :],
+            x=record["x"],
+            xdot=record["xdot"],
+            u=record["u"],
+            x_d=[d[0] for d in desired],
+            xdot_d=[d[1] for d in desired],
+            controller=controller.name,
+            robot=plant.name,
+            robot_fingerprint=plant.fingerprint,
+            status=status,
+            message=message,
+            scenario=dict(scenario or {}),
+            state_labels=list(controller.state_labels),
+        )
+
+    s = np.concatenate((q0, v0, z0))
+    t = 0.0
+    for k in range(steps + 1):
+        t = k * dt
+        try:
+            if k < steps:
+                s_next, (x, xdot, u) = rk4_step(closed_loop, t, s, dt)
+            else:
+                x, xdot, u = closed_loop(t, s)[1]
+        except SingularJacobianError as exc:
+            message = f"simulation stopped at t = {t:.6g} s: {exc}"
+            raise SimulationError(message, t, s, result("stopped", message)) from exc
+        for key, value in (("t", t), ("s", s), ("x", x), ("xdot", xdot), ("u", u)):
+            record[key].append(value)
+        if k == steps:
+            break
+        speed = np.abs(s_next[n : 2 * n]).max()
+        if not (np.all(np.isfinite(s_next)) and speed <= max_speed):
+            t_bad = t + dt
+            message = (
+                f"simulation diverged at t = {t_bad:.6g} s: state s = (q, v, z) = "
+                f"{format_vector(s_next[: 2 * n])} ... (joint speed {speed:.3g} rad/s, limit "
+                f"{max_speed:g}); the result up to t = {t:.6g} s is kept"
+            )
+            raise SimulationError(message, t_bad, s_next, result("stopped", message))
+        s = s_next
+    return result()
