@@ -56,6 +56,31 @@ def run_many(scenarios, workers: int = 2):
         return list(pool.map(_run_one, scenarios))
 
 
+#: The figures written: file name -> (kind, runs shown, title).
+_FIGURES = {
+    "fig2_case1.png": ("tracking", ["case1"], None),
+    "fig3_case2.png": ("tracking", ["case2"], None),
+    "fig4_inputs.png": ("inputs", ["case1", "case2"], None),
+    "fig5_tbg.png": ("tracking", ["tbg"], None),
+    "fig5_tbg_theory.png": ("tracking", ["tbg_theory"], f"TBG, γ_p = {THEORY_GAMMA_P['tbg']:g}"),
+    "paths.png": ("paths", ["case1", "case2", "tbg"], None),
+}
+
+
+def _figure(job):
+    """Draw and save one figure (runs in a worker process)."""
+    from . import plots
+
+    path, kind, runs, title = job
+    if kind == "tracking":
+        fig = plots.tracking_figure(runs[0], title)
+    elif kind == "inputs":
+        fig = plots.inputs_figure(runs)
+    else:
+        fig = plots.path_figure(runs)
+    return plots.save(fig, path)
+
+
 def _scenarios(changes=None):
     """The paper's three experiments and the two theory-conforming ones."""
     changes = dict(changes or {})
@@ -99,8 +124,6 @@ def reproduce(
     list of Path
         The files written.
     """
-    from . import plots
-
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     written, timing = [], {}
@@ -112,17 +135,15 @@ def reproduce(
         written.append(result.save(out / f"{name}.npz"))
 
     start = time.perf_counter()
-    figures = {
-        "fig2_case1.png": plots.tracking_figure(results["case1"]),
-        "fig3_case2.png": plots.tracking_figure(results["case2"]),
-        "fig4_inputs.png": plots.inputs_figure([results["case1"], results["case2"]]),
-        "fig5_tbg.png": plots.tracking_figure(results["tbg"]),
-        "fig5_tbg_theory.png": plots.tracking_figure(
-            results["tbg_theory"], f"TBG, γ_p = {THEORY_GAMMA_P['tbg']:g}"
-        ),
-        "paths.png": plots.path_figure([results[c] for c in ("case1", "case2", "tbg")]),
-    }
-    written += [plots.save(fig, out / name) for name, fig in figures.items()]
+    jobs = [
+        (out / name, kind, [results[k] for k in keys], title)
+        for name, (kind, keys, title) in _FIGURES.items()
+    ]
+    if workers > 1:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            written += list(pool.map(_figure, jobs))
+    else:
+        written += [_figure(job) for job in jobs]
     timing["figures_s"] = time.perf_counter() - start
 
     if animations:
