@@ -101,9 +101,7 @@ def _verdicts(results):
     return assess(paper), assess(theory)
 
 
-def reproduce(
-    out, *, ambiguities: bool = False, workers: int = 2, animations: bool = False, log=print
-):
+def reproduce(out, *, ambiguities: bool = False, workers: int = 2, log=print):
     """Run the experiments and write data, figures, summary and report into ``out``.
 
     Parameters
@@ -114,8 +112,6 @@ def reproduce(
         Also rerun under every reading of the paper's open questions.
     workers : int, optional
         Processes for the simulations.
-    animations : bool, optional
-        Also write a standalone HTML animation per experiment.
     log : callable, optional
         Where progress lines go.
 
@@ -145,14 +141,6 @@ def reproduce(
     else:
         written += [_figure(job) for job in jobs]
     timing["figures_s"] = time.perf_counter() - start
-
-    if animations:
-        from .visualize import write_animation
-
-        start = time.perf_counter()
-        for name in ("case1", "case2", "tbg"):
-            written.append(write_animation(results[name], out / f"{name}.html"))
-        timing["animations_s"] = time.perf_counter() - start
 
     summary = {name: summarize(r) for name, r in results.items()}
     diagnostics = {}
