@@ -18,14 +18,7 @@ step's start.
 
 from __future__ import annotations
 
-__all__ = ["RK4_TABLEAU", "rk4_step"]
-
-#: (c, A, b) of the classic RK4 method, for reference and tests.
-RK4_TABLEAU = (
-    (0.0, 0.5, 0.5, 1.0),
-    ((), (0.5,), (0.0, 0.5), (0.0, 0.0, 1.0)),
-    (1 / 6, 1 / 3, 1 / 3, 1 / 6),
-)
+__all__ = ["rk4_step"]
 
 
 def rk4_step(f, t: float, y, h: float):

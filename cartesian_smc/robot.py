@@ -415,13 +415,13 @@ class Robot:
         return self._point(), J
 
     def _kinematics(self, q, v):
-        """Unchecked: (x, J, J̇) from one kinematics pass (with velocities)."""
+        """Unchecked: (J, J̇) from one kinematics pass (with velocities)."""
         model, data, fid = self.model, self.data, self.frame_id
         pin.computeJointJacobiansTimeVariation(model, data, q, v)
-        x = self._point()
+        pin.updateFramePlacement(model, data, fid)
         J6 = pin.getFrameJacobian(model, data, fid, _LWA)
         dJ6 = pin.getFrameJacobianTimeVariation(model, data, fid, _LWA)
-        return x, self._project(J6[:3]), self._project(dJ6[:3])
+        return self._project(J6[:3]), self._project(dJ6[:3])
 
     @_checked("q")
     def position(self, q) -> np.ndarray:
@@ -448,7 +448,7 @@ class Robot:
     @_checked("q", "v")
     def jacobian_dot(self, q, v) -> np.ndarray:
         """Time derivative J̇(q, q̇) of the task Jacobian, shape (m, n), in m/(rad·s)."""
-        return self._kinematics(q, v)[2]
+        return self._kinematics(q, v)[1]
 
     @_checked("q", "v")
     def jacobian_dot_v(self, q, v) -> np.ndarray:

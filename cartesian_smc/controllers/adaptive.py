@@ -61,7 +61,7 @@ class AdaptiveCartesian:
         x_d, xdot_d, xddot_d = self.trajectory(t)
         X_r = xdot_d - self.alpha * (x - x_d)
         X_r_dot = xddot_d - self.alpha * (xdot - xdot_d)
-        _, J, J_dot = self.model._kinematics(q, v)
+        J, J_dot = self.model._kinematics(q, v)
         lu = factor_checked(J, q, self.model.rcond_min)
         v_r = lu_solve(lu, X_r)  # (7)
         a_r = lu_solve(lu, X_r_dot - J_dot @ v_r)
