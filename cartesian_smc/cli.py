@@ -4,6 +4,8 @@
     The paper's three experiments: data, figures, summary and report.
 ``cartesian-smc simulate --controller {case1,case2,tbg} [options] --out DIR``
     One run, with any gain or scenario setting changed.
+``cartesian-smc view RESULT.npz [--html FILE | --zmq-url URL] [--speed S]``
+    Play a saved result live in meshcat, or write it as a standalone HTML animation.
 ``cartesian-smc describe``
     The paper's arm as loaded from its URDF.
 """
@@ -43,7 +45,12 @@ def _reproduce(args) -> int:
     from .reproduce import reproduce
 
     start = time.perf_counter()
-    reproduce(args.out, ambiguities=args.ambiguities, workers=args.workers)
+    reproduce(
+        args.out,
+        ambiguities=args.ambiguities,
+        animations=not args.no_animations,
+        workers=args.workers,
+    )
     print(f"done in {time.perf_counter() - start:.1f} s; open {args.out}/report.md")
     return 0
 
@@ -90,6 +97,44 @@ def _simulate(args) -> int:
     return 0
 
 
+def _robot(args):
+    from .assets import paper_arm
+    from .robot import Robot
+
+    if args.urdf is None:
+        return paper_arm()
+    return Robot.from_urdf(args.urdf, frame=args.frame)
+
+
+def _view(args) -> int:
+    from .result import Result
+    from .view import ResultView, connect
+
+    result = Result.load(args.result)
+    ghost = Result.load(args.ghost) if args.ghost else None
+    view = ResultView(result, _robot(args), ghost=ghost, fps=args.fps)
+    if args.html is not None:
+        start = time.perf_counter()
+        path = view.write_html(args.html)
+        size = path.stat().st_size / 1e6
+        print(f"wrote {path} ({size:.1f} MB in {time.perf_counter() - start:.1f} s)")
+        return 0
+    vis = connect(args.zmq_url)
+    print(f"meshcat viewer: {vis.url()}", flush=True)
+    if args.zmq_url is None:
+        print("waiting for a browser to open that URL ...", flush=True)
+        vis.wait()
+    view.play(vis, speed=args.speed)
+    if args.zmq_url is None and args.keep_open:
+        print("played; the scene stays open until Ctrl-C", flush=True)
+        try:
+            while True:
+                time.sleep(1.0)
+        except KeyboardInterrupt:
+            pass
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``cartesian-smc``."""
     from pathlib import Path
@@ -123,6 +168,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--ambiguities",
         action="store_true",
         help="also rerun under every reading of what the paper leaves open (adds about 20 s)",
+    )
+    rep.add_argument(
+        "--no-animations",
+        action="store_true",
+        help="skip the standalone HTML animations (one per run, about 1 MB each)",
     )
     rep.add_argument("--workers", type=int, default=2, help="processes (default 2)")
     rep.set_defaults(func=_reproduce)
@@ -183,6 +233,30 @@ def build_parser() -> argparse.ArgumentParser:
         "--sign-width", type=float, default=1e-3, help="boundary layer of the smooth sign, m/s"
     )
     sim.set_defaults(func=_simulate)
+
+    view = sub.add_parser(
+        "view",
+        help="play a saved result in meshcat, or write it as a standalone HTML animation",
+        description="Show RESULT.npz on its robot: the arm, the desired path, the "
+        "end-effector trace and the desired point.  With --html, write a "
+        "self-contained animation (open FILE#t=1.5 to see t = 1.5 s).  "
+        "Otherwise play it live: on the server at --zmq-url, or on a new "
+        "server whose URL is printed (playback starts when a browser connects).",
+    )
+    view.add_argument("result", type=Path, metavar="RESULT.npz")
+    view.add_argument("--html", type=Path, metavar="FILE", help="write an HTML animation")
+    view.add_argument("--zmq-url", help="ZMQ URL of a running meshcat server")
+    view.add_argument("--speed", type=float, default=1.0, help="× real time (default 1)")
+    view.add_argument("--fps", type=float, default=30.0, help="frames per simulated second")
+    view.add_argument("--ghost", type=Path, metavar="OTHER.npz", help="a second result, ghosted")
+    view.add_argument("--urdf", type=Path, help="robot URDF (default: the paper's arm)")
+    view.add_argument("--frame", default="ee", help="task frame of --urdf (default ee)")
+    view.add_argument(
+        "--keep-open",
+        action="store_true",
+        help="keep the server started for live play running after playback",
+    )
+    view.set_defaults(func=_view)
     return parser
 
 

@@ -20,7 +20,9 @@ def format_vector(a) -> str:
 __all__ = [
     "CartesianSMCError",
     "ModelError",
+    "RobotMismatchError",
     "SingularJacobianError",
+    "ViewerConnectionError",
     "WorkspaceError",
     "SimulationError",
 ]
@@ -84,3 +86,11 @@ class SimulationError(CartesianSMCError, RuntimeError):
         self.state = np.array(state, dtype=float)
         self.result = result
         super().__init__(message)
+
+
+class RobotMismatchError(CartesianSMCError, ValueError):
+    """A result is shown or compared on a robot other than the one that produced it."""
+
+
+class ViewerConnectionError(CartesianSMCError, ConnectionError):
+    """No meshcat server answered at the given ZMQ URL."""

@@ -66,19 +66,35 @@ _FIGURES = {
     "paths.png": ("paths", ["case1", "case2", "tbg"], None),
 }
 
+#: The HTML animations written: one per run, and Case 2 with Case 1 as a ghost.
+_ANIMATIONS = {
+    **{f"{name}.html": ("animation", [name], None) for name in ("case1", "case2", "tbg")},
+    **{f"{name}.html": ("animation", [name], None) for name in ("case2_theory", "tbg_theory")},
+    "case2_vs_case1.html": ("animation", ["case2", "case1"], None),
+}
 
-def _figure(job):
-    """Draw and save one figure (runs in a worker process)."""
+
+def _draw(job):
+    """Draw and save one figure or animation (runs in a worker process).
+
+    Returns the path written and the seconds it took.
+    """
     from . import plots
 
+    start = time.perf_counter()
     path, kind, runs, title = job
+    if kind == "animation":
+        from .view import ResultView
+
+        ghost = runs[1] if len(runs) > 1 else None
+        return ResultView(runs[0], ghost=ghost).write_html(path), time.perf_counter() - start
     if kind == "tracking":
         fig = plots.tracking_figure(runs[0], title)
     elif kind == "inputs":
         fig = plots.inputs_figure(runs)
     else:
         fig = plots.path_figure(runs)
-    return plots.save(fig, path)
+    return plots.save(fig, path), time.perf_counter() - start
 
 
 def _scenarios(changes=None):
@@ -101,7 +117,9 @@ def _verdicts(results):
     return assess(paper), assess(theory)
 
 
-def reproduce(out, *, ambiguities: bool = False, workers: int = 2, log=print):
+def reproduce(
+    out, *, ambiguities: bool = False, animations: bool = True, workers: int = 2, log=print
+):
     """Run the experiments and write data, figures, summary and report into ``out``.
 
     Parameters
@@ -110,6 +128,8 @@ def reproduce(out, *, ambiguities: bool = False, workers: int = 2, log=print):
         Output folder (created).
     ambiguities : bool, optional
         Also rerun under every reading of the paper's open questions.
+    animations : bool, optional
+        Write a standalone HTML animation (meshcat) of each run.
     workers : int, optional
         Processes for the simulations.
     log : callable, optional
@@ -131,16 +151,22 @@ def reproduce(out, *, ambiguities: bool = False, workers: int = 2, log=print):
         written.append(result.save(out / f"{name}.npz"))
 
     start = time.perf_counter()
+    drawings = {**_FIGURES, **(_ANIMATIONS if animations else {})}
     jobs = [
         (out / name, kind, [results[k] for k in keys], title)
-        for name, (kind, keys, title) in _FIGURES.items()
+        for name, (kind, keys, title) in drawings.items()
     ]
     if workers > 1:
         with ProcessPoolExecutor(max_workers=workers) as pool:
-            written += list(pool.map(_figure, jobs))
+            done = list(pool.map(_draw, jobs))
     else:
-        written += [_figure(job) for job in jobs]
-    timing["figures_s"] = time.perf_counter() - start
+        done = [_draw(job) for job in jobs]
+    written += [path for path, _ in done]
+    timing["drawing_s"] = time.perf_counter() - start
+    for kind in ("figures", "animations"):
+        seconds = [s for (p, s) in done if (p.suffix == ".html") == (kind == "animations")]
+        if seconds:
+            timing[f"{kind}_cpu_s"] = sum(seconds)
 
     summary = {name: summarize(r) for name, r in results.items()}
     diagnostics = {}

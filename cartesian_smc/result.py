@@ -131,6 +131,8 @@ class Result:
         path = Path(path)
         if not path.is_file():
             raise FileNotFoundError(f"result file not found: {str(path)!r}")
+        if not zipfile.is_zipfile(path):
+            raise ValueError(f"result file {str(path)!r} is not an .npz archive (corrupt?)")
         try:
             with np.load(path, allow_pickle=False) as npz:
                 missing = [k for k in (*ARRAY_KEYS, "meta") if k not in npz.files]

@@ -162,7 +162,10 @@ class Robot:
     name : str, optional
         Name of the robot (default: the model's name).
     source : str, optional
-        Where the model came from (a URDF path), kept for provenance.
+        Where the model came from (a URDF path), kept for provenance and for
+        the visual geometry (:meth:`visual_model`).
+    package_dirs : sequence of str, optional
+        Folders in which ``package://`` mesh paths of the URDF are resolved.
     rcond_min : float, optional
         Smallest accepted reciprocal condition number of J (see
         :mod:`cartesian_smc.linalg`).
@@ -184,6 +187,7 @@ class Robot:
         gravity=None,
         name: str | None = None,
         source: str | None = None,
+        package_dirs=(),
         rcond_min: float = RCOND_MIN,
         parameter_error: ParameterError | None = None,
     ):
@@ -209,6 +213,7 @@ class Robot:
         self.frame_id = frame_id
         self.name = name or model.name
         self.source = source
+        self.package_dirs = tuple(str(d) for d in package_dirs)
         self.rcond_min = float(rcond_min)
         self.parameter_error = parameter_error or ParameterError()
         self.n = model.nv
@@ -273,6 +278,9 @@ class Robot:
         wrapper = example_robot_data.load(robot_name)
         kwargs.setdefault("name", robot_name)
         kwargs.setdefault("source", getattr(wrapper, "urdf", robot_name))
+        # <share>/example-robot-data/robots/<name>_description/urdf/<name>.urdf, meshes at
+        # package://example-robot-data/robots/...: the package folder is <share>
+        kwargs.setdefault("package_dirs", [str(Path(kwargs["source"]).resolve().parents[4])])
         return cls(wrapper.model, frame, **kwargs)
 
     def _default_axes(self) -> np.ndarray:
@@ -441,6 +449,12 @@ class Robot:
         return self._point()
 
     @_checked("q")
+    def world_position(self, q) -> np.ndarray:
+        """Task-point position in the world frame (m), shape (3,), all three axes."""
+        pin.forwardKinematics(self.model, self.data, q)
+        return pin.updateFramePlacement(self.model, self.data, self.frame_id).translation.copy()
+
+    @_checked("q")
     def jacobian(self, q) -> np.ndarray:
         """Task Jacobian J(q) = ∂f/∂q, shape (m, n), in m/rad."""
         return self._jacobian(q)
@@ -549,6 +563,29 @@ class Robot:
         return self._reference_regressor(q, v, v_r, a_r)
 
     # ------------------------------------------------------ estimated robots
+    def visual_model(self) -> pin.GeometryModel:
+        """The visual geometry of the URDF this robot was loaded from.
+
+        Raises
+        ------
+        ModelError
+            The robot was not built from a URDF file, or its geometry fails to load.
+        """
+        if self.source is None or not Path(self.source).is_file():
+            raise ModelError(
+                f"robot {self.name!r} has no URDF file to read visual geometry from "
+                f"(source = {self.source!r}); build it with Robot.from_urdf"
+            )
+        try:
+            return pin.buildGeomFromUrdf(
+                self.model,
+                self.source,
+                pin.GeometryType.VISUAL,
+                package_dirs=list(self.package_dirs),
+            )
+        except (ValueError, RuntimeError) as exc:
+            raise ModelError(f"visual geometry of {self.source!r} failed to load: {exc}") from exc
+
     def with_parameters(self, theta) -> Robot:
         """A copy of this robot with dynamic parameters ``theta`` (shape (p,))."""
         theta = np.asarray(theta, dtype=float)
@@ -643,6 +680,7 @@ class Robot:
             gravity=self.gravity,
             name=self.name,
             source=self.source,
+            package_dirs=self.package_dirs,
             rcond_min=self.rcond_min,
             parameter_error=error,
         )

@@ -1,4 +1,10 @@
-"""Shared fixtures: the paper's arm and seeded random states."""
+"""Shared fixtures: the paper's arm, seeded random states, a meshcat server on loopback."""
+
+import selectors
+import socket
+import subprocess
+import sys
+import time
 
 import numpy as np
 import pytest
@@ -21,3 +27,34 @@ def random_states(n, count=50, seed=0, scale=2.0):
             rng.uniform(-scale, scale, n),
             rng.uniform(-scale, scale, n),
         )
+
+
+def free_port() -> int:
+    """A TCP port on 127.0.0.1 that nothing listens on (at the time of asking)."""
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+@pytest.fixture(scope="session")
+def meshcat_server():
+    """A real meshcat server on 127.0.0.1, started for the tests and stopped after; its ZMQ URL."""
+    url = f"tcp://127.0.0.1:{free_port()}"
+    proc = subprocess.Popen(
+        [sys.executable, "-u", "-m", "meshcat.servers.zmqserver", "--zmq-url", url],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        bufsize=0,  # unbuffered, so that select() sees every line still unread
+    )
+    selector = selectors.DefaultSelector()
+    selector.register(proc.stdout, selectors.EVENT_READ)
+    deadline, lines = time.monotonic() + 30.0, []
+    try:
+        while not any(line.startswith("web_url=") for line in lines):
+            if proc.poll() is not None or not selector.select(deadline - time.monotonic()):
+                pytest.fail(f"meshcat server did not start within 30 s: {lines}")
+            lines.append(proc.stdout.readline().decode().strip())
+        yield url
+    finally:
+        proc.kill()
+        proc.wait(timeout=10)

@@ -75,6 +75,14 @@ def test_reproduce_end_to_end(tmp_path, capsys):
         "paths.png",
     ):
         assert _is_png(tmp_path / name), name
+    for name in ("case1", "case2", "tbg", "case2_theory", "tbg_theory", "case2_vs_case1"):
+        html = (tmp_path / f"{name}.html").read_text()
+        assert html.startswith("<!DOCTYPE html>") and "set_animation" not in html[:2000]
+        assert len(html) > 800_000 and "MeshCat.Viewer" in html, name
+    for name in ("case1", "case2", "tbg", "case2_theory", "tbg_theory", "case2_vs_case1"):
+        html = (tmp_path / f"{name}.html").read_text()
+        assert html.startswith("<!DOCTYPE html>") and "MeshCat.Viewer" in html, name
+        assert len(html) > 800_000, name
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert set(summary["runs"]) == {"case1", "case2", "tbg", "case2_theory", "tbg_theory"}
     assert summary["runs"]["case1"]["final_error_m"] < 1e-3
