@@ -11,7 +11,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-__all__ = ["tracking_figure", "inputs_figure", "path_figure", "save"]
+__all__ = ["tracking_figure", "inputs_figure", "path_figure", "timing_figure", "save"]
 
 _AXES = ("x", "y")
 _TITLES = {"case1": "Theorem 1", "case2": "Theorem 2", "tbg": "TBG"}
@@ -66,6 +66,35 @@ def path_figure(results):
     ax.set(xlabel="x (m)", ylabel="y (m)", title="End-effector paths", aspect="equal")
     ax.grid(alpha=0.3)
     ax.legend()
+    return fig
+
+
+def timing_figure(timings, title: str, reference=None):
+    """Horizontal bars of median per-call cost (µs) with quartile whiskers.
+
+    Parameters
+    ----------
+    timings : list of cartesian_smc.timing.Timing
+        The bars, top to bottom.
+    title : str
+        Title of the chart.
+    reference : (float, str), optional
+        A vertical line and its label, e.g. ``(1000.0, "1 kHz period")``.
+    """
+    fig, ax = plt.subplots(figsize=(8, 0.42 * len(timings) + 1.5), layout="constrained")
+    timings = timings[::-1]
+    medians = [t.median for t in timings]
+    spread = [[t.median - t.q1 for t in timings], [t.q3 - t.median for t in timings]]
+    ax.barh([t.name for t in timings], medians, xerr=spread, color="#1f77b4", capsize=3)
+    for y, value in enumerate(medians):
+        ax.text(value * 1.15, y, f"{value:.1f}", va="center", fontsize=8)
+    if reference is not None:
+        ax.axvline(reference[0], color="#d62728", lw=1, label=reference[1])
+        ax.legend(loc="lower right", fontsize=8)
+    ax.set_xscale("log")
+    ax.set_xlabel("median time per call (µs, log scale); whiskers: quartiles")
+    ax.set_title(title, fontsize=10)
+    ax.grid(axis="x", alpha=0.3, which="both")
     return fig
 
 

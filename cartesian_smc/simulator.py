@@ -17,7 +17,7 @@ from .errors import SimulationError, SingularJacobianError, format_vector
 from .integrators import rk4_step
 from .result import Result
 
-__all__ = ["simulate", "check_timing", "MAX_SPEED"]
+__all__ = ["simulate", "closed_loop", "check_timing", "MAX_SPEED"]
 
 #: Joint speed (rad/s) beyond which a run is declared diverged.
 MAX_SPEED = 1e3
@@ -52,6 +52,34 @@ def _initial(plant, q0, v0):
         if a.shape != (plant.n,) or not np.all(np.isfinite(a)):
             raise ValueError(f"{label} must be {plant.n} finite numbers, got {a.tolist()}")
     return q0, v0
+
+
+def closed_loop(plant, controller):
+    """The right-hand side s' = f(t, s) of the closed loop, for :func:`rk4_step`.
+
+    Parameters
+    ----------
+    plant : Robot
+        The true robot: measurements x = f(q), ẋ = J q̇, and q̈ by ABA.
+    controller : object
+        A controller (see :mod:`cartesian_smc.controllers`).
+
+    Returns
+    -------
+    callable
+        ``f(t, s) -> (sdot, (x, xdot, u))`` with s = (q, v, z), shape (2n + n_z,).
+    """
+    n = plant.n
+    measure = plant._position_jacobian
+
+    def f(t, s):
+        q, v, z = s[:n], s[n : 2 * n], s[2 * n :]
+        x, J = measure(q)
+        xdot = J.dot(v)  # ndarray.dot: half the cost of @ on these small arrays
+        u, zdot = controller.torque(t, q, v, x, xdot, z)
+        return np.concatenate((v, plant._aba(q, v, u), zdot)), (x, xdot, u)
+
+    return f
 
 
 def simulate(
@@ -105,14 +133,7 @@ def simulate(
     n = plant.n
     x0, J0 = plant._position_jacobian(q0)
     z0 = np.asarray(controller.initial_state(q0, v0, x0, J0 @ v0), dtype=float)
-    measure = plant._position_jacobian
-
-    def closed_loop(t, s):
-        q, v, z = s[:n], s[n : 2 * n], s[2 * n :]
-        x, J = measure(q)
-        xdot = J @ v
-        u, zdot = controller.torque(t, q, v, x, xdot, z)
-        return np.concatenate((v, plant._aba(q, v, u), zdot)), (x, xdot, u)
+    f = closed_loop(plant, controller)
 
     record = {key: [] for key in ("t", "s", "x", "xdot", "u")}
 
@@ -144,9 +165,9 @@ def simulate(
         t = k * dt
         try:
             if k < steps:
-                s_next, (x, xdot, u) = rk4_step(closed_loop, t, s, dt)
+                s_next, (x, xdot, u) = rk4_step(f, t, s, dt)
             else:
-                x, xdot, u = closed_loop(t, s)[1]
+                x, xdot, u = f(t, s)[1]
         except SingularJacobianError as exc:
             message = f"simulation stopped at t = {t:.6g} s: {exc}"
             raise SimulationError(message, t, s, result("stopped", message)) from exc

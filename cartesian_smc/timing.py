@@ -7,11 +7,14 @@ same run are reported.
 
 from __future__ import annotations
 
+import importlib.metadata
+import os
+import platform
 import statistics
 import timeit
 from dataclasses import dataclass
 
-__all__ = ["Timing", "measure", "format_table"]
+__all__ = ["Timing", "measure", "format_table", "machine_info"]
 
 
 @dataclass(frozen=True)
@@ -66,3 +69,26 @@ def format_table(rows, headers) -> str:
     out = [line.format(*headers), line.format(*("-" * w for w in widths))]
     out += [line.format(*map(str, r)) for r in rows]
     return "\n".join(out)
+
+
+def machine_info(packages=("pin", "numpy", "scipy", "cartesian-smc")) -> dict:
+    """What a timing depends on: CPU, cores, OS, Python and library versions."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as fh:
+            cpu = next(line.split(":", 1)[1].strip() for line in fh if "model name" in line)
+    except (OSError, StopIteration):
+        pass
+    versions = {}
+    for name in packages:
+        try:
+            versions[name] = importlib.metadata.version(name)
+        except importlib.metadata.PackageNotFoundError:
+            versions[name] = None
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "platform": platform.platform(),
+        "python": platform.python_version(),
+        "versions": versions,
+    }

@@ -385,8 +385,8 @@ class ResultView:
         from IPython.display import HTML
 
         return HTML(
-            f'<iframe srcdoc="{escape(self.html(), quote=True)}" '
-            f'style="width: 100%; height: {int(height)}px; border: none"></iframe>'
+            f'<div><iframe srcdoc="{escape(self.html(), quote=True)}" '
+            f'style="width: 100%; height: {int(height)}px; border: none"></iframe></div>'
         )
 
     # -------------------------------------------------------------------- live

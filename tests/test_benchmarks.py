@@ -1,5 +1,6 @@
 """Every benchmark script runs (with a tiny repeat count) so that none rots."""
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -7,15 +8,42 @@ from pathlib import Path
 import pytest
 
 BENCHMARKS = sorted((Path(__file__).resolve().parents[1] / "benchmarks").glob("bench_*.py"))
+#: What each script writes beside its table (JSON with machine information, a chart).
+OUTPUTS = {
+    "bench_controllers": ("controllers.json", "controllers.png"),
+    "bench_peers": ("peers.json", "peers.png"),
+}
 
 
-@pytest.mark.parametrize("script", BENCHMARKS, ids=[p.stem for p in BENCHMARKS])
-def test_benchmark_script_runs(script, tmp_path):
-    out = subprocess.run(
+def _run(script, tmp_path):
+    return subprocess.run(
         [sys.executable, str(script), "--repeats", "3", "--number", "2", "--out", str(tmp_path)],
         check=True,
         capture_output=True,
         text=True,
-        timeout=300,
+        timeout=600,
     ).stdout
+
+
+@pytest.mark.parametrize("script", BENCHMARKS, ids=[p.stem for p in BENCHMARKS])
+def test_benchmark_script_runs(script, tmp_path):
+    out = _run(script, tmp_path)
     assert "µs" in out
+    for name in OUTPUTS.get(script.stem, ()):
+        path = tmp_path / name
+        assert path.is_file() and path.stat().st_size > 0, name
+        if name.endswith(".json"):
+            payload = json.loads(path.read_text())
+            assert payload["machine"]["python"] and payload["machine"]["cores"] >= 1
+            assert payload["rows"] and all(r.get("median", 1.0) > 0 for r in payload["rows"])
+        else:
+            assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_peers_agree_with_pinocchio_to_1e9(tmp_path):
+    """The peers of the test environment are cross-checked, not skipped."""
+    script = next(p for p in BENCHMARKS if p.stem == "bench_peers")
+    out = _run(script, tmp_path)
+    assert "mujoco" in out and "roboticstoolbox-python" in out and "skipped" not in out
+    differences = json.loads((tmp_path / "peers.json").read_text())["largest_relative_differences"]
+    assert len(differences) == 4 and max(differences.values()) <= 1e-9

@@ -102,7 +102,7 @@ def test_html_holds_the_scene_and_an_animation_on_the_time_axis(short_runs):
 
 def test_inline_view_for_jupyter_embeds_the_page(short_runs):
     cell = ResultView(short_runs["case1"]).inline(height=300)
-    assert cell.data.startswith("<iframe srcdoc=") and "height: 300px" in cell.data
+    assert cell.data.startswith("<div><iframe srcdoc=") and "height: 300px" in cell.data
     assert "MeshCat.Viewer" in cell.data
 
 

@@ -49,6 +49,7 @@ class AdaptiveCartesian:
         self.K_d = diagonal_gain("K_d", K_d, model.n)
         self.alpha = diagonal_gain("alpha", alpha, model.m)
         self.Gamma = diagonal_gain("Gamma", Gamma, model.n_parameters)
+        self._minus_Gamma = -self.Gamma
         self.n_state = model.n_parameters
         self.state_labels = [f"theta_hat[{i}]" for i in range(self.n_state)]
 
@@ -64,7 +65,7 @@ class AdaptiveCartesian:
         J, J_dot = self.model._kinematics(q, v)
         lu = factor_checked(J, q, self.model.rcond_min)
         v_r = lu_solve(lu, X_r)  # (7)
-        a_r = lu_solve(lu, X_r_dot - J_dot @ v_r)
+        a_r = lu_solve(lu, X_r_dot - J_dot.dot(v_r))
         return v_r, a_r
 
     def torque(self, t, q, v, x, xdot, z):
@@ -72,5 +73,5 @@ class AdaptiveCartesian:
         v_r, a_r = self.reference(t, q, v, x, xdot)
         S_r = v - v_r  # (4)
         Y_r = self.model._reference_regressor(q, v, v_r, a_r)
-        u = Y_r @ z - self.K_d * S_r  # (9)
-        return u, -self.Gamma * (S_r @ Y_r)  # (10)
+        u = Y_r.dot(z) - self.K_d * S_r  # (9)
+        return u, self._minus_Gamma * S_r.dot(Y_r)  # (10)

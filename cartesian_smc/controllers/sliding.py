@@ -91,6 +91,8 @@ class SlidingModeCartesian:
         self.gamma_p = diagonal_gain("gamma_p", gamma_p, m, allow_zero=True)
         self.kappa = positive_scalar("kappa", kappa)
         self.sign = sign or ExactSign()
+        self._minus_K_d = -self.K_d
+        self._zero = np.zeros(m)
         self.n_state = 2 * m
         self.state_labels = [f"sigma[{i}]" for i in range(m)] + [f"S_x0[{i}]" for i in range(m)]
 
@@ -117,9 +119,8 @@ class SlidingModeCartesian:
         X_r = xdot_d - alpha * dx + S_d - self.gamma_p * z[:m]  # (13)
         J_hat = self.estimate._jacobian(q)
         S_r = v - solve_checked(J_hat, X_r, q, self.estimate.rcond_min, "Ĵ")  # (12)
-        zdot = np.zeros(2 * m)
-        zdot[:m] = self.sign(S_e)  # (13)
-        return -self.K_d * S_r, zdot  # (17)
+        zdot = np.concatenate((self.sign(S_e), self._zero))  # (13): σ̇ = sgn(S_e), Ṡ_x(t₀) = 0
+        return self._minus_K_d * S_r, zdot  # (17)
 
     def sliding_error(self, result) -> np.ndarray:
         """S_e over a recorded run, shape (N, m): zero while the sliding mode holds."""
