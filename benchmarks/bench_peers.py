@@ -232,10 +232,10 @@ def main(argv=None):
             print(f"{name} is not installed; skipped (pip install -e '.[peers]')")
             continue
         print(f"{name} {peers[name]}: agrees with Pinocchio to {AGREEMENT:g} relative")
-    for label, error in DIFFERENCES.items():
-        print(f"  {label}: largest relative difference {error:.1e}")
         for quantity, entries in extra.items():
             cases[quantity] += entries
+    for label, error in DIFFERENCES.items():
+        print(f"  {label}: largest relative difference {error:.1e}")
 
     rows, bars = [], []
     for quantity, entries in cases.items():

@@ -6,6 +6,8 @@
     One run, with any gain or scenario setting changed.
 ``cartesian-smc view RESULT.npz [--html FILE | --zmq-url URL] [--speed S]``
     Play a saved result live in meshcat, or write it as a standalone HTML animation.
+``cartesian-smc sweep --controller C [C ...] --vary FIELD=START:STOP:COUNT [--seeds N] --out DIR``
+    A grid (or, with --sample, a Monte Carlo) over scenario fields, resumable.
 ``cartesian-smc describe``
     The paper's arm as loaded from its URDF.
 """
@@ -49,6 +51,7 @@ def _reproduce(args) -> int:
         args.out,
         ambiguities=args.ambiguities,
         animations=not args.no_animations,
+        robustness=not args.no_robustness,
         workers=args.workers,
     )
     print(f"done in {time.perf_counter() - start:.1f} s; open {args.out}/report.md")
@@ -135,6 +138,49 @@ def _view(args) -> int:
     return 0
 
 
+def _range(text: str):
+    """'noise_q=0:0.01' -> ('noise_q', (0.0, 0.01))."""
+    name, sep, values = text.partition("=")
+    try:
+        low, high = (float(v) for v in values.split(":"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected FIELD=LOW:HIGH, got {text!r}") from None
+    if not sep or not low <= high:
+        raise argparse.ArgumentTypeError(f"expected FIELD=LOW:HIGH with LOW ≤ HIGH, got {text!r}")
+    return name.strip(), (low, high)
+
+
+def _sweep(args) -> int:
+    from .sweep import grid, monte_carlo, parse_vary, sweep, sweep_figures
+
+    base = {"random_error": args.random_error, "duration": args.duration, "dt": args.dt}
+    if args.saturate:
+        base["saturate"] = True
+    if bool(args.vary) == bool(args.sample):
+        raise ValueError("give --vary (a grid) or --sample with --samples (Monte Carlo), not both")
+    if args.vary:
+        varies = [parse_vary(spec) for spec in args.vary]
+        points = grid(args.controller, varies, args.seeds, base)
+        fields = [v.field for v in varies]
+    else:
+        ranges = dict(args.sample)
+        points = monte_carlo(args.controller, ranges, args.samples, args.seeds, base)
+        fields = list(ranges)
+    where = args.scheduler or f"{args.workers or 'all'} local worker(s)"
+    print(f"{len(points)} points on {where}; rows go to {args.out / 'rows.csv'}", flush=True)
+    start = time.perf_counter()
+    frame = sweep(
+        points, args.out, workers=args.workers, scheduler=args.scheduler, progress=args.progress
+    )
+    elapsed = time.perf_counter() - start
+    figures = sweep_figures(frame, fields, args.out) if args.vary else []
+    counts = frame["status"].value_counts().to_dict()
+    print(f"done in {elapsed:.1f} s: " + ", ".join(f"{n} {k}" for k, n in counts.items()))
+    for path in [args.out / "rows.csv", *figures]:
+        print(f"wrote {path}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``cartesian-smc``."""
     from pathlib import Path
@@ -173,6 +219,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--no-animations",
         action="store_true",
         help="skip the standalone HTML animations (one per run, about 1 MB each)",
+    )
+    rep.add_argument(
+        "--no-robustness",
+        action="store_true",
+        help="skip the parameter-error sweep of every run (45 runs, about 10 s)",
     )
     rep.add_argument("--workers", type=int, default=2, help="processes (default 2)")
     rep.set_defaults(func=_reproduce)
@@ -257,6 +308,59 @@ def build_parser() -> argparse.ArgumentParser:
         help="keep the server started for live play running after playback",
     )
     view.set_defaults(func=_view)
+
+    from .sweep import FIELDS
+
+    sw = sub.add_parser(
+        "sweep",
+        help="a grid or Monte Carlo over scenario fields, in parallel, resumable",
+        description="Run the paper's experiments over a grid of scenario fields "
+        "(--vary, repeatable: their product) or a seeded Monte Carlo "
+        "(--sample FIELD=LOW:HIGH ... --samples N).  Rows (metrics, or a "
+        "status and reason for a failed run) are appended to DIR/rows.csv "
+        "as points finish; rerun with the same DIR to resume.  Writes the "
+        "error against each varied field, and a heat map for two.  Fields: "
+        + ", ".join(f"{k} ({u})" for k, u in FIELDS.items()),
+    )
+    sw.add_argument(
+        "--controller",
+        nargs="+",
+        choices=["case1", "case2", "tbg"],
+        default=["case1", "case2", "tbg"],
+        help="controllers (default all three)",
+    )
+    sw.add_argument(
+        "--vary",
+        action="append",
+        default=[],
+        metavar="FIELD=START:STOP:COUNT",
+        help="a grid axis, e.g. param_error=-0.95:0.95:21 or K_d=20,40,60",
+    )
+    sw.add_argument(
+        "--sample",
+        action="append",
+        type=_range,
+        default=[],
+        metavar="FIELD=LOW:HIGH",
+        help="a Monte Carlo range (with --samples)",
+    )
+    sw.add_argument("--samples", type=int, default=100, help="Monte Carlo points per controller")
+    sw.add_argument(
+        "--seeds", type=int, default=1, help="seeds per grid point (random errors, noise)"
+    )
+    sw.add_argument(
+        "--random-error",
+        action="store_true",
+        help="per-parameter random errors within ±|param_error| instead of uniform ones",
+    )
+    sw.add_argument("--saturate", action="store_true", help="clip torques at the URDF limits")
+    sw.add_argument("--duration", type=float, default=3.0, help="s (default 3)")
+    sw.add_argument("--dt", type=float, default=1e-3, help="RK4 step, s (default 0.001)")
+    sw.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler, e.g. tcp://host:8786")
+    sw.add_argument("--workers", type=int, help="local processes (default: one per core)")
+    sw.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
+    sw.add_argument("--no-progress", dest="progress", action="store_false", help="no progress bar")
+    sw.set_defaults(func=_sweep)
     return parser
 
 

@@ -22,6 +22,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field, replace
 
 from .assets import paper_arm
+from .conditions import Conditions
 from .controllers import AdaptiveCartesian, SlidingModeCartesian, SmoothSign, TimeBaseGenerator
 from .simulator import check_timing, simulate
 from .trajectory import Circle, check_workspace
@@ -83,6 +84,10 @@ class Scenario:
         Boundary layer of the smooth sign (m/s).
     name : str
         Label of the run.
+    noise_q, noise_v, noise_seed, saturate, control_dt, payload_mass, payload_time, \
+viscous, coulomb
+        Realistic conditions, all off by default: see
+        :class:`~cartesian_smc.conditions.Conditions`.
     """
 
     controller: str
@@ -100,6 +105,15 @@ class Scenario:
     sign: str = "exact"
     sign_width: float = 1e-3
     name: str = ""
+    noise_q: float = 0.0
+    noise_v: float = 0.0
+    noise_seed: int = 0
+    saturate: bool = False
+    control_dt: float | None = None
+    payload_mass: float = 0.0
+    payload_time: float = 0.0
+    viscous: float | tuple = 0.0
+    coulomb: float | tuple = 0.0
 
     def __post_init__(self):
         if self.controller not in CONTROLLERS:
@@ -113,6 +127,7 @@ class Scenario:
         if self.sign not in ("exact", "smooth"):
             raise ValueError(f"sign must be 'exact' or 'smooth', got {self.sign!r}")
         check_timing(self.dt, self.duration)
+        self.conditions().samples_per_control(self.dt)
         object.__setattr__(self, "gains", {**PAPER_GAINS[self.controller], **self.gains})
         object.__setattr__(self, "name", self.name or self.controller)
 
@@ -121,6 +136,10 @@ class Scenario:
         if "gains" in changes:
             changes["gains"] = {**self.gains, **changes["gains"]}
         return replace(self, **changes)
+
+    def conditions(self) -> Conditions:
+        """The realistic conditions of this scenario."""
+        return Conditions(**{f: getattr(self, f) for f in Conditions.__dataclass_fields__})
 
     def as_dict(self) -> dict:
         """JSON-ready settings."""
@@ -176,4 +195,5 @@ def run(scenario: Scenario):
         dt=scenario.dt,
         duration=scenario.duration,
         scenario=scenario.as_dict(),
+        conditions=scenario.conditions(),
     )

@@ -11,7 +11,15 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-__all__ = ["tracking_figure", "inputs_figure", "path_figure", "timing_figure", "save"]
+__all__ = [
+    "tracking_figure",
+    "inputs_figure",
+    "path_figure",
+    "timing_figure",
+    "sweep_line_figure",
+    "sweep_heatmap_figure",
+    "save",
+]
 
 _AXES = ("x", "y")
 _TITLES = {"case1": "Theorem 1", "case2": "Theorem 2", "tbg": "TBG"}
@@ -95,6 +103,61 @@ def timing_figure(timings, title: str, reference=None):
     ax.set_xlabel("median time per call (µs, log scale); whiskers: quartiles")
     ax.set_title(title, fontsize=10)
     ax.grid(axis="x", alpha=0.3, which="both")
+    return fig
+
+
+def _median_error_mm(frame, by):
+    """Median over seeds of the RMS error (mm) of complete runs, and the failed points."""
+    ok = frame[frame["status"] == "complete"]
+    median = ok.groupby(by)["rms_error_m"].median() * 1e3
+    failed = frame[frame["status"] != "complete"].groupby(by).size()
+    return median, failed
+
+
+def sweep_line_figure(frame, field: str, unit: str):
+    """RMS tracking error against one varied field, one line per controller.
+
+    One line per scenario name (the controller's, unless the sweep named it);
+    the other varied fields are pooled with the seeds (median over all of them).
+    """
+    fig, ax = plt.subplots(figsize=(6.5, 4), layout="constrained")
+    for name, rows in frame.groupby("name", sort=False):
+        median, failed = _median_error_mm(rows, field)
+        line = ax.plot(median.index, median.values, "o-", ms=3, label=_TITLES.get(name, name))
+        if len(failed):
+            top = median.max() if len(median) else 1.0
+            ax.plot(failed.index, [top] * len(failed), "x", color=line[0].get_color(), ms=7)
+    ax.axhline(1.0, color="0.5", lw=0.8, ls=":", label="1 mm")
+    ax.set_yscale("log")
+    ax.set(xlabel=f"{field} ({unit})", ylabel="RMS error, last third (mm)")
+    ax.set_title(
+        f"Tracking error against {field} (median over seeds; ✕: a run failed)", fontsize=10
+    )
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    return fig
+
+
+def sweep_heatmap_figure(frame, fields, name: str):
+    """Median RMS error (mm, log colour) over two varied fields for one scenario name."""
+    import numpy as np
+    from matplotlib.colors import LogNorm
+
+    median, failed = _median_error_mm(frame, list(fields))
+    xs = sorted(frame[fields[0]].unique())
+    ys = sorted(frame[fields[1]].unique())
+    grid = np.full((len(ys), len(xs)), np.nan)
+    for (x, y), value in median.items():
+        grid[ys.index(y), xs.index(x)] = value
+    fig, ax = plt.subplots(figsize=(6, 4.5), layout="constrained")
+    finite = grid[np.isfinite(grid)]
+    norm = LogNorm(vmin=max(finite.min(), 1e-4), vmax=finite.max()) if finite.size else None
+    mesh = ax.pcolormesh(xs, ys, grid, norm=norm, cmap="viridis", shading="nearest")
+    for x, y in failed.index:
+        ax.plot(x, y, "rx", ms=8)
+    fig.colorbar(mesh, ax=ax, label="median RMS error (mm)")
+    ax.set(xlabel=fields[0], ylabel=fields[1])
+    ax.set_title(f"{_TITLES.get(name, name)} (✕: a run failed)", fontsize=10)
     return fig
 
 

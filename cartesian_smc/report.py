@@ -15,6 +15,7 @@ import numpy as np
 from .metrics import BAND, chattering, error_norm, settling_time, steady_window
 
 __all__ = [
+    "robustness_section",
     "Claim",
     "assess",
     "render_claims",
@@ -147,6 +148,49 @@ def sliding_diagnostics(controller, result) -> dict:
         "zeta_median": np.median(zeta, axis=0).tolist(),
         "zeta_p95": np.percentile(zeta, 95, axis=0).tolist(),
     }
+
+
+def _signed(e: float) -> str:
+    return "0" if e == 0 else f"{e:+g}"
+
+
+def _spans(values) -> str:
+    """(start, end) pairs of grid values as text: "−0.5 to +0.25, +0.75"."""
+    return ", ".join(_signed(a) if a == b else f"{_signed(a)} to {_signed(b)}" for a, b in values)
+
+
+def robustness_section(frame) -> list:
+    """Markdown lines: per run, the parameter errors of a sweep at which its claim holds.
+
+    ``frame`` is a sweep table (:func:`cartesian_smc.sweep.sweep`) varying
+    ``param_error``; the claim of each controller is the one of :func:`assess`.
+    """
+    grid = sorted(frame["param_error"].unique())
+    lines = [
+        f"Each run repeated with the dynamic and the kinematic error set to e ∈ "
+        f"{{{', '.join(_signed(e) for e in grid)}}} (Case 1 keeps the exact J), everything "
+        "else as above (`robustness/rows.csv`, `robustness/error_vs_param_error.png`).",
+        "",
+        "| run | claim holds for e in | RMS error over the grid | failed runs |",
+        "|---|---|---|---|",
+    ]
+    for name, rows in frame.groupby("name", sort=False):
+        held = sorted(rows.loc[rows["meets_claim"].astype(bool), "param_error"])
+        spans, start = [], None
+        for i, e in enumerate(grid):
+            if e in held and start is None:
+                start = e
+            if start is not None and (e not in held or i == len(grid) - 1):
+                spans.append((start, e if e in held else grid[i - 1]))
+                start = None
+        rms = rows.loc[rows["status"] == "complete", "rms_error_m"]
+        failed = int((rows["status"] != "complete").sum())
+        lines.append(
+            f"| {name} | {_spans(spans) if spans else 'nowhere on the grid'} | "
+            + (f"{format_mm(rms.min())} – {format_mm(rms.max())}" if len(rms) else "–")
+            + f" | {failed} |"
+        )
+    return lines
 
 
 def render_claims(claims) -> str:

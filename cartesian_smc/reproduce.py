@@ -24,9 +24,23 @@ from pathlib import Path
 from .experiments import build, paper_experiments, run
 from .files import write_text
 from .metrics import BAND, summarize
-from .report import assess, format_mm, format_settling, render_claims, sliding_diagnostics
+from .report import (
+    assess,
+    format_mm,
+    format_settling,
+    render_claims,
+    robustness_section,
+    sliding_diagnostics,
+)
 
-__all__ = ["reproduce", "run_many", "THEORY_GAMMA_P", "AMBIGUITIES"]
+__all__ = [
+    "reproduce",
+    "robustness_points",
+    "run_many",
+    "THEORY_GAMMA_P",
+    "AMBIGUITIES",
+    "ROBUSTNESS_ERRORS",
+]
 
 #: γ_p (m/s²) of the theory-conforming runs, above the ζ measured along them.
 THEORY_GAMMA_P = {"case2": 5.0, "tbg": 20.0}
@@ -117,8 +131,30 @@ def _verdicts(results):
     return assess(paper), assess(theory)
 
 
+#: Parameter errors of the robustness sweep (same for the dynamic and the kinematic error).
+ROBUSTNESS_ERRORS = (-0.95, -0.75, -0.5, -0.25, 0.0, 0.25, 0.5, 0.75, 0.95)
+
+
+def robustness_points():
+    """The robustness sweep: the five runs of the report over :data:`ROBUSTNESS_ERRORS`."""
+    from .sweep import Vary, concatenate, grid
+
+    vary = [Vary("param_error", ROBUSTNESS_ERRORS)]
+    theory = [
+        grid([c], vary, base={"gains": {"gamma_p": g}, "name": f"{c}_theory"})
+        for c, g in THEORY_GAMMA_P.items()
+    ]
+    return concatenate(grid(["case1", "case2", "tbg"], vary), *theory)
+
+
 def reproduce(
-    out, *, ambiguities: bool = False, animations: bool = True, workers: int = 2, log=print
+    out,
+    *,
+    ambiguities: bool = False,
+    animations: bool = True,
+    robustness: bool = True,
+    workers: int = 2,
+    log=print,
 ):
     """Run the experiments and write data, figures, summary and report into ``out``.
 
@@ -130,6 +166,9 @@ def reproduce(
         Also rerun under every reading of the paper's open questions.
     animations : bool, optional
         Write a standalone HTML animation (meshcat) of each run.
+    robustness : bool, optional
+        Sweep the parameter error for each run (``robustness/``, resumable) and
+        report where each claim still holds.
     workers : int, optional
         Processes for the simulations.
     log : callable, optional
@@ -174,6 +213,15 @@ def reproduce(
         controller = build(scenarios[name])[1]
         diagnostics[name] = sliding_diagnostics(controller, results[name])
         summary[name]["sliding"] = diagnostics[name]
+    frame = None
+    if robustness:
+        from .sweep import sweep, sweep_figures
+
+        start = time.perf_counter()
+        frame = sweep(robustness_points(), out / "robustness", workers=workers, progress=False)
+        written += [out / "robustness" / "rows.csv"]
+        written += sweep_figures(frame, ["param_error"], out / "robustness")
+        timing["robustness_s"] = time.perf_counter() - start
     ambiguity_rows = None
     if ambiguities:
         start = time.perf_counter()
@@ -194,7 +242,9 @@ def reproduce(
         )
     )
     written.append(
-        write_text(out / "report.md", _report(results, scenarios, diagnostics, ambiguity_rows))
+        write_text(
+            out / "report.md", _report(results, scenarios, diagnostics, ambiguity_rows, frame)
+        )
     )
     for path in written:
         log(f"wrote {path}")
@@ -213,7 +263,7 @@ def _ambiguity_study(workers, log):
     return rows
 
 
-def _report(results, scenarios, diagnostics, ambiguity_rows) -> str:
+def _report(results, scenarios, diagnostics, ambiguity_rows, robustness) -> str:
     paper_claims, theory_claims = _verdicts(results)
     s = scenarios["case1"]
     lines = [
@@ -299,6 +349,11 @@ def _report(results, scenarios, diagnostics, ambiguity_rows) -> str:
             + " | "
             + f"{m['control_energy_N2m2s']:.3g} |"
         )
+    lines += ["", "## Robustness: the parameter error over which each claim holds", ""]
+    if robustness is None:
+        lines.append("Not run (`--no-robustness`).")
+    else:
+        lines += robustness_section(robustness)
     lines += ["", "## Ambiguities of the paper", ""]
     if ambiguity_rows is None:
         lines.append(
@@ -332,6 +387,7 @@ def _report(results, scenarios, diagnostics, ambiguity_rows) -> str:
         "![Fig. 5](fig5_tbg.png)",
         "![Fig. 5, theory-conforming](fig5_tbg_theory.png)",
         "![Paths](paths.png)",
+        "![Robustness](robustness/error_vs_param_error.png)",
         "",
     ]
     return "\n".join(lines)

@@ -596,6 +596,22 @@ class Robot:
             model.inertias[j] = pin.Inertia.FromDynamicParameters(theta[10 * (j - 1) : 10 * j])
         return self._rebuilt(model, self.parameter_error)
 
+    def with_payload(self, mass: float) -> Robot:
+        """A copy of this robot carrying a point mass (kg) at its task point.
+
+        The mass is added to the body that carries the task point, at the task
+        point (no rotational inertia of its own); kinematics are unchanged.
+        """
+        if not (math.isfinite(mass) and mass >= 0):
+            raise ValueError(f"payload mass must be a finite number ≥ 0 kg, got {mass!r}")
+        model = pin.Model(self.model)
+        task = model.frames[self.frame_id]
+        joint = task.parentJoint
+        model.inertias[joint] = model.inertias[joint] + pin.Inertia(
+            float(mass), task.placement.translation, np.zeros((3, 3))
+        )
+        return self._rebuilt(model, self.parameter_error)
+
     def with_parameter_error(
         self,
         dynamic: float = 0.0,

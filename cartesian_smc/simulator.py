@@ -5,6 +5,12 @@ The state integrated is s = (q, q̇, z): joint position (rad), velocity
 task point is measured (x = f(q), ẋ = J q̇ of the *true* robot), the
 controller returns u and ż, and the true robot's forward dynamics (ABA)
 gives q̈.  The simulator knows nothing of sliding modes or regressors.
+
+Realistic conditions (:mod:`cartesian_smc.conditions`: sensor noise, torque
+saturation, a digital controller with zero-order hold, a payload change,
+joint friction) change what one step does, not the loop around it: a
+*stepper* advances s by dt and reports what was measured and applied, and
+:func:`simulate` records, checks and stops the same way for every stepper.
 """
 
 from __future__ import annotations
@@ -13,6 +19,7 @@ import math
 
 import numpy as np
 
+from .conditions import Conditions, Plant
 from .errors import SimulationError, SingularJacobianError, format_vector
 from .integrators import rk4_step
 from .result import Result
@@ -82,6 +89,71 @@ def closed_loop(plant, controller):
     return f
 
 
+def _ideal_stepper(plant, controller, dt):
+    """(step, sample) of the paper's continuous closed loop: RK4 over :func:`closed_loop`."""
+    f = closed_loop(plant, controller)
+    return (lambda k, t, s: rk4_step(f, t, s, dt)), (lambda k, t, s: f(t, s)[1])
+
+
+def _realistic_stepper(robot, controller, conditions: Conditions, dt):
+    """(step, sample) under realistic conditions (see :mod:`cartesian_smc.conditions`)."""
+    plant = Plant(robot, conditions)
+    n = robot.n
+    ratio = conditions.samples_per_control(dt)
+    rng = np.random.default_rng(conditions.noise_seed)
+    no_noise = (np.zeros(n), np.zeros(n))
+
+    def draw():
+        if conditions.noise_q == 0 and conditions.noise_v == 0:
+            return no_noise
+        return rng.normal(0.0, conditions.noise_q, n), rng.normal(0.0, conditions.noise_v, n)
+
+    def truth(true, s):
+        x, J = true._position_jacobian(s[:n])
+        return x, J.dot(s[n : 2 * n])
+
+    def control(true, t, s, noise):
+        """u (applied) and ż from the noisy measurements of the state s."""
+        q_m, v_m = s[:n] + noise[0], s[n : 2 * n] + noise[1]
+        x_m, J_m = true._position_jacobian(q_m)
+        u, zdot = controller.torque(t, q_m, v_m, x_m, J_m.dot(v_m), s[2 * n :])
+        return plant.applied(u), zdot
+
+    def derivative(true, s, u, zdot):
+        q, v = s[:n], s[n : 2 * n]
+        return np.concatenate((v, plant.acceleration(true, q, v, u), zdot))
+
+    def sample(k, t, s):
+        true = plant.at(t)
+        return (*truth(true, s), control(true, t, s, draw())[0])
+
+    if conditions.control_dt is None:
+
+        def step(k, t, s):
+            true, noise = plant.at(t), draw()
+
+            def f(tau, y):
+                u, zdot = control(true, tau, y, noise)
+                return derivative(true, y, u, zdot), u
+
+            s_next, u = rk4_step(f, t, s, dt)
+            return s_next, (*truth(true, s), u)
+
+        return step, sample
+
+    held = []
+
+    def step(k, t, s):
+        true = plant.at(t)
+        if k % ratio == 0:  # a control sample: measure, compute, hold
+            held[:] = control(true, t, s, draw())
+        u, zdot = held
+        s_next = rk4_step(lambda tau, y: (derivative(true, y, u, zdot), None), t, s, dt)[0]
+        return s_next, (*truth(true, s), u)
+
+    return step, sample
+
+
 def simulate(
     plant,
     controller,
@@ -93,6 +165,7 @@ def simulate(
     duration=3.0,
     scenario=None,
     max_speed: float = MAX_SPEED,
+    conditions: Conditions | None = None,
 ) -> Result:
     """Run the closed loop with classic RK4 at a fixed step.
 
@@ -114,6 +187,9 @@ def simulate(
         Settings recorded in the result.
     max_speed : float, optional
         Joint speed (rad/s) beyond which the run is declared diverged.
+    conditions : Conditions, optional
+        Realistic conditions (noise, saturation, digital control, payload,
+        friction); default none, the paper's ideal loop.
 
     Returns
     -------
@@ -133,7 +209,11 @@ def simulate(
     n = plant.n
     x0, J0 = plant._position_jacobian(q0)
     z0 = np.asarray(controller.initial_state(q0, v0, x0, J0 @ v0), dtype=float)
-    f = closed_loop(plant, controller)
+    conditions = conditions or Conditions()
+    if conditions.ideal:
+        step, sample = _ideal_stepper(plant, controller, dt)
+    else:
+        step, sample = _realistic_stepper(plant, controller, conditions, dt)
 
     record = {key: [] for key in ("t", "s", "x", "xdot", "u")}
 
@@ -165,9 +245,9 @@ def simulate(
         t = k * dt
         try:
             if k < steps:
-                s_next, (x, xdot, u) = rk4_step(f, t, s, dt)
+                s_next, (x, xdot, u) = step(k, t, s)
             else:
-                x, xdot, u = f(t, s)[1]
+                x, xdot, u = sample(k, t, s)
         except SingularJacobianError as exc:
             message = f"simulation stopped at t = {t:.6g} s: {exc}"
             raise SimulationError(message, t, s, result("stopped", message)) from exc

@@ -45,5 +45,7 @@ def test_peers_agree_with_pinocchio_to_1e9(tmp_path):
     script = next(p for p in BENCHMARKS if p.stem == "bench_peers")
     out = _run(script, tmp_path)
     assert "mujoco" in out and "roboticstoolbox-python" in out and "skipped" not in out
+    for row in ("MuJoCo mj_step (RK4)", "roboticstoolbox rne", "cartesian_smc rk4_step + ABA"):
+        assert out.count(f"  {row}  ") == 1, row  # one row of the table
     differences = json.loads((tmp_path / "peers.json").read_text())["largest_relative_differences"]
     assert len(differences) == 4 and max(differences.values()) <= 1e-9

@@ -83,12 +83,16 @@ def test_reproduce_end_to_end(tmp_path, capsys):
         html = (tmp_path / f"{name}.html").read_text()
         assert html.startswith("<!DOCTYPE html>") and "MeshCat.Viewer" in html, name
         assert len(html) > 800_000, name
+    rows = (tmp_path / "robustness" / "rows.csv").read_text().splitlines()
+    assert len(rows) == 1 + 5 * 9
+    assert (tmp_path / "robustness" / "error_vs_param_error.png").is_file()
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert set(summary["runs"]) == {"case1", "case2", "tbg", "case2_theory", "tbg_theory"}
     assert summary["runs"]["case1"]["final_error_m"] < 1e-3
     report = (tmp_path / "report.md").read_text()
     assert report.count("**reproduced**") >= 2 and "**not reproduced**" in report
     assert "γ_p" in report and "ζ" in report
+    assert "| case1 | -0.95 to +0.95 |" in report  # Case 1 meets its claim on the whole grid
     for name in ("case1", "case2", "tbg"):
         r = Result.load(tmp_path / f"{name}.npz")
         assert r.status == "complete" and np.isclose(r.t[-1], 3.0)

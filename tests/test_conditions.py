@@ -1,0 +1,89 @@
+"""Realistic conditions: noise, saturation, digital control, payload, friction."""
+
+import numpy as np
+import pytest
+
+from cartesian_smc.conditions import Conditions, Plant
+from cartesian_smc.experiments import Scenario, paper_experiments, run
+
+#: Short runs keep these tests quick; the effects show within half a second.
+SHORT = {"duration": 0.5}
+
+
+@pytest.fixture(scope="module")
+def case2():
+    return paper_experiments()["case2"].replace(gains={"gamma_p": 5.0}, **SHORT)
+
+
+def test_noise_is_seeded(case2):
+    noisy = case2.replace(noise_q=1e-4, noise_v=1e-3, noise_seed=7)
+    a, b = run(noisy), run(noisy)
+    c = run(noisy.replace(noise_seed=8))
+    np.testing.assert_array_equal(a.x, b.x)
+    np.testing.assert_array_equal(a.u, b.u)
+    assert np.abs(a.u - c.u).max() > 1e-3  # N·m: another draw, another torque
+    assert np.abs(a.u - run(case2).u).max() > 1e-3
+
+
+def test_saturation_never_exceeds_the_urdf_limits():
+    # Case 1 with Table 2's gains asks for about 1060 N·m at the start (measured)
+    scenario = paper_experiments()["case1"].replace(saturate=True, **SHORT)
+    result = run(scenario)
+    limit = np.array([200.0, 100.0])  # the URDF's effort limits
+    assert np.all(np.abs(result.u) <= limit)
+    assert np.any(np.isclose(np.abs(result.u), limit).any(axis=1))  # it did saturate
+    assert np.abs(run(scenario.replace(saturate=False)).u).max() > 1000
+
+
+@pytest.mark.parametrize("controller", ["case1", "case2"])
+def test_digital_controller_approaches_the_continuous_one(controller):
+    """Halving the control period halves the deviation (first order, ratios 1.9-2.0 measured)."""
+    base = paper_experiments()[controller].replace(duration=0.5, dt=2.5e-4)
+    if controller == "case2":
+        base = base.replace(gains={"gamma_p": 5.0}, sign="smooth", sign_width=0.01)
+    continuous = run(base)
+    deviation = [
+        np.abs(run(base.replace(control_dt=T)).x - continuous.x).max() for T in (2e-3, 1e-3, 5e-4)
+    ]
+    assert deviation[0] > 1.6 * deviation[1] > 1.6**2 * deviation[2]
+    assert deviation[2] < 1e-3  # m
+
+
+def test_digital_controller_holds_the_torque_between_samples(case2):
+    result = run(case2.replace(control_dt=5e-3))
+    blocks = result.u[:-1].reshape(-1, 5, 2)  # 5 plant steps per control period
+    np.testing.assert_array_equal(blocks, np.repeat(blocks[:, :1], 5, axis=1))
+
+
+def test_payload_changes_the_true_plant_from_its_time_on(case2):
+    ideal = run(case2)
+    loaded = run(case2.replace(payload_mass=3.0, payload_time=0.25))
+    k = int(np.searchsorted(ideal.t, 0.25))
+    np.testing.assert_array_equal(loaded.x[: k + 1], ideal.x[: k + 1])
+    assert np.abs(loaded.x[k + 5 :] - ideal.x[k + 5 :]).max() > 1e-6
+
+
+def test_friction_acts_in_the_true_plant(arm):
+    plant = Plant(arm, Conditions(viscous=(2.0, 1.0), coulomb=0.5))
+    q, v, u = np.array([0.2, 0.9]), np.array([0.7, -0.3]), np.array([3.0, -1.0])
+    friction = np.array([2.0 * 0.7, 1.0 * -0.3]) + 0.5 * np.sign(v)
+    np.testing.assert_allclose(plant.acceleration(arm, q, v, u), arm.aba(q, v, u - friction))
+
+
+@pytest.mark.parametrize(
+    "changes, match",
+    [
+        ({"noise_q": -1e-3}, "noise_q"),
+        ({"control_dt": 1.5e-3}, "multiple"),
+        ({"control_dt": 0.0}, "control_dt"),
+        ({"payload_mass": float("nan")}, "payload_mass"),
+    ],
+)
+def test_bad_conditions_are_refused_at_the_scenario(changes, match):
+    with pytest.raises(ValueError, match=match):
+        Scenario("case2", **changes)
+
+
+def test_negative_friction_is_refused(arm):
+    with pytest.raises(ValueError, match="viscous"):
+        Plant(arm, Conditions(viscous=-1.0))

@@ -1,0 +1,199 @@
+"""Sweeps: specs, failed points as rows, resuming after a kill, Dask against the local pool."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from cartesian_smc.cli import main
+from cartesian_smc.sweep import (
+    FIELDS,
+    concatenate,
+    grid,
+    load,
+    monte_carlo,
+    parse_vary,
+    sweep,
+)
+
+#: Short runs: a point costs about 0.1 s.
+SHORT = {"duration": 0.6}
+
+
+def test_parse_vary_reads_ranges_and_lists():
+    assert parse_vary("param_error=-0.95:0.95:3").values == (-0.95, 0.0, 0.95)
+    assert parse_vary("K_d=20, 40,60").values == (20.0, 40.0, 60.0)
+    assert parse_vary("q0[1]=0.5:0.5:1").values == (0.5,)
+
+
+@pytest.mark.parametrize(
+    "spec, match",
+    [
+        ("nonsense=1:2:3", "unknown field 'nonsense'"),
+        ("param_error=1:2:0", "empty range"),
+        ("param_error=", "empty range"),
+        ("param_error=a:b:3", "numbers"),
+        ("param_error=0:1:2.5", "integer"),
+        ("param_error", "FIELD="),
+    ],
+)
+def test_bad_vary_spec_is_refused_with_its_name(spec, match):
+    with pytest.raises(ValueError, match=match):
+        parse_vary(spec)
+
+
+def test_bad_vary_on_the_command_line_names_it(tmp_path, capsys):
+    assert main(["sweep", "--vary", "speed=1:2:3", "--out", str(tmp_path)]) == 2
+    assert "speed" in capsys.readouterr().err
+    assert not (tmp_path / "rows.csv").exists()
+
+
+def test_gain_of_another_controller_is_refused():
+    with pytest.raises(ValueError, match="gamma_p.*case1"):
+        grid(["case1"], [parse_vary("gamma_p=1,2")])
+
+
+def test_grid_is_the_product_of_axes_seeds_and_controllers():
+    points = grid(
+        ["case1", "case2"], [parse_vary("param_error=0,0.5"), parse_vary("period=2,3")], seeds=3
+    )
+    assert len(points) == 2 * 2 * 2 * 3
+    assert [p.index for p in points] == list(range(24))
+    assert len({p.point_id for p in points}) == 24
+    p = points[-1]
+    assert (p.controller, p.seed, p.scenario.dynamic_error, p.scenario.period) == (
+        "case2",
+        2,
+        0.5,
+        3,
+    )
+    assert p.scenario.kinematic_error == 0.5 and p.scenario.noise_seed == 2
+
+
+def test_monte_carlo_is_seeded():
+    a = monte_carlo(["case2"], {"noise_q": (0, 1e-3), "q0[0]": (-0.6, -0.4)}, 5, seed=4)
+    b = monte_carlo(["case2"], {"noise_q": (0, 1e-3), "q0[0]": (-0.6, -0.4)}, 5, seed=4)
+    assert [p.values for p in a] == [p.values for p in b]
+    assert all(0 <= p.values["noise_q"] <= 1e-3 for p in a)
+    assert a[0].scenario.q0[0] == a[0].values["q0[0]"]
+
+
+def test_failed_points_are_rows_not_crashes():
+    points = concatenate(
+        # a digital Case 1 at 8 ms with Table 2's gains diverges (measured at t = 0.024 s)
+        grid(["case1"], [parse_vary("control_dt=0.008")], base=SHORT),
+        # the stretched arm, q2 = 0, is singular: refused before the run
+        grid(["case2"], [parse_vary("q0[1]=0")], base=SHORT),
+        grid(["case2"], [parse_vary("param_error=0")], base=SHORT),
+    )
+    frame = sweep(points, workers=1, progress=False)
+    assert frame["status"].tolist() == ["diverged", "unreachable", "complete"]
+    assert "diverged at t" in frame["reason"][0] and "singular" in frame["reason"][1]
+    assert np.isnan(frame["rms_error_m"][0]) and frame["rms_error_m"][2] < 1e-3
+    assert frame["reason"][2] == ""
+
+
+def _sweep_command(out):
+    return [
+        sys.executable,
+        "-m",
+        "cartesian_smc.cli",
+        "sweep",
+        "--controller",
+        "case1",
+        "case2",
+        "--vary",
+        "param_error=-0.9:0.9:8",
+        "--duration",
+        "0.6",
+        "--workers",
+        "1",
+        "--no-progress",
+        "--out",
+        str(out),
+    ]
+
+
+def _rows(path):
+    return max(0, len(path.read_text().splitlines()) - 1) if path.exists() else 0
+
+
+def test_sweep_killed_half_way_and_rerun_gives_the_uninterrupted_table(tmp_path):
+    killed = tmp_path / "killed"
+    proc = subprocess.Popen(_sweep_command(killed), stdout=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    while _rows(killed / "rows.csv") < 4 and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait(timeout=30)
+    done_before = _rows(killed / "rows.csv")
+    assert 4 <= done_before < 16, "the sweep must have been stopped half-way"
+    subprocess.run(_sweep_command(killed), check=True, stdout=subprocess.DEVNULL, timeout=300)
+
+    points = grid(["case1", "case2"], [parse_vary("param_error=-0.9:0.9:8")], base=SHORT)
+    uninterrupted = sweep(points, tmp_path / "whole", workers=2, progress=False)
+    resumed = load(killed)
+    assert len(uninterrupted) == 16 and resumed["status"].eq("complete").all()
+    pd.testing.assert_frame_equal(resumed, uninterrupted)
+
+
+def test_rerun_skips_points_already_done(tmp_path):
+    points = grid(["case2"], [parse_vary("param_error=0,0.5")], base=SHORT)
+    first = sweep(points, tmp_path, workers=1, progress=False)
+    calls = []
+    import cartesian_smc.sweep as module
+
+    original = module.run_point
+    module.run_point = lambda p: calls.append(p) or original(p)
+    try:
+        again = sweep(points, tmp_path, workers=1, progress=False)
+    finally:
+        module.run_point = original
+    assert calls == []
+    pd.testing.assert_frame_equal(first, again)
+
+
+def test_another_sweep_in_the_same_folder_is_refused(tmp_path):
+    sweep(grid(["case2"], [parse_vary("param_error=0")], base=SHORT), tmp_path, progress=False)
+    with pytest.raises(ValueError, match="another sweep"):
+        sweep(grid(["case2"], [parse_vary("period=2")], base=SHORT), tmp_path, progress=False)
+
+
+def test_dask_local_cluster_gives_the_rows_of_the_local_pool():
+    distributed = pytest.importorskip("dask.distributed")
+    points = grid(["case1", "tbg"], [parse_vary("param_error=-0.5,0.5")], base=SHORT)
+    local = sweep(points, workers=2, progress=False)
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None
+    ) as cluster:
+        remote = sweep(points, scheduler=cluster.scheduler_address, progress=False)
+    pd.testing.assert_frame_equal(local, remote)
+
+
+def test_unreachable_scheduler_is_named():
+    pytest.importorskip("dask.distributed")
+    points = grid(["case2"], [parse_vary("param_error=0")], base=SHORT)
+    with pytest.raises(OSError, match="127.0.0.1:9"):
+        sweep(points, scheduler="tcp://127.0.0.1:9", progress=False)
+
+
+def test_sweep_cli_writes_table_and_figures(tmp_path, capsys):
+    args = ["sweep", "--controller", "case2", "--vary", "param_error=0,0.9"]
+    args += ["--vary", "period=2,3", "--duration", "0.6", "--workers", "2"]
+    assert main([*args, "--no-progress", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "4 complete" in out
+    frame = pd.read_csv(tmp_path / "rows.csv")
+    assert len(frame) == 4 and set(frame["period"]) == {2.0, 3.0}
+    for name in ("error_vs_param_error.png", "error_vs_period.png"):
+        assert (tmp_path / name).read_bytes()[:4] == b"\x89PNG"
+    assert (tmp_path / "heatmap_param_error_period_case2.png").is_file()
+
+
+def test_every_field_is_documented_with_a_unit():
+    assert all(isinstance(unit, str) and unit for unit in FIELDS.values())
