@@ -1,15 +1,15 @@
 """The paper's figures (Figs. 2–5) and a path plot, from recorded results.
 
 Each function takes results and returns a matplotlib Figure; nothing here
-shows a window.  matplotlib is imported only in this module.
+shows a window.  matplotlib is imported only in this module.  Figures are
+built without pyplot (``matplotlib.figure.Figure``), so no GUI backend and no
+global figure registry is involved: drawing works headless, in worker
+processes, and in Jupyter, where a returned Figure shows inline.
 """
 
 from __future__ import annotations
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.figure import Figure
 
 __all__ = [
     "tracking_figure",
@@ -22,6 +22,14 @@ __all__ = [
 ]
 
 _AXES = ("x", "y")
+
+
+def _subplots(*grid, figsize, **kwargs):
+    """(figure, axes) like ``pyplot.subplots``, without pyplot."""
+    fig = Figure(figsize=figsize)
+    return fig, fig.subplots(*grid, **kwargs)
+
+
 _TITLES = {"case1": "Theorem 1", "case2": "Theorem 2", "tbg": "TBG"}
 
 
@@ -32,7 +40,7 @@ def _label(result) -> str:
 def tracking_figure(result, title: str | None = None):
     """(a) phase plane Δx against Δẋ per axis, (b) Cartesian errors over time (Figs. 2, 3, 5)."""
     title = title or _TITLES.get(result.controller, result.controller)
-    fig, (ax_phase, ax_err) = plt.subplots(1, 2, figsize=(10, 4), layout="constrained")
+    fig, (ax_phase, ax_err) = _subplots(1, 2, figsize=(10, 4))
     err, err_dot = result.error, result.error_dot
     for i in range(err.shape[1]):
         name = _AXES[i] if i < len(_AXES) else str(i)
@@ -52,9 +60,7 @@ def tracking_figure(result, title: str | None = None):
 
 def inputs_figure(results):
     """Control inputs per joint, one panel per result (Fig. 4)."""
-    fig, axes = plt.subplots(
-        1, len(results), figsize=(5 * len(results), 4), layout="constrained", squeeze=False
-    )
+    fig, axes = _subplots(1, len(results), figsize=(5 * len(results), 4), squeeze=False)
     for ax, result, letter in zip(axes[0], results, "abcdefgh", strict=False):
         for j in range(result.u.shape[1]):
             ax.plot(result.t, result.u[:, j], label=f"u{j + 1}")
@@ -66,7 +72,7 @@ def inputs_figure(results):
 
 def path_figure(results):
     """The end-effector paths beside the desired circle, in the plane of motion."""
-    fig, ax = plt.subplots(figsize=(5.5, 5), layout="constrained")
+    fig, ax = _subplots(figsize=(5.5, 5))
     ax.plot(results[0].x_d[:, 0], results[0].x_d[:, 1], "k--", lw=1, label="desired")
     for result in results:
         ax.plot(result.x[:, 0], result.x[:, 1], label=_label(result))
@@ -89,7 +95,7 @@ def timing_figure(timings, title: str, reference=None):
     reference : (float, str), optional
         A vertical line and its label, e.g. ``(1000.0, "1 kHz period")``.
     """
-    fig, ax = plt.subplots(figsize=(8, 0.42 * len(timings) + 1.5), layout="constrained")
+    fig, ax = _subplots(figsize=(8, 0.42 * len(timings) + 1.5))
     timings = timings[::-1]
     medians = [t.median for t in timings]
     spread = [[t.median - t.q1 for t in timings], [t.q3 - t.median for t in timings]]
@@ -120,7 +126,7 @@ def sweep_line_figure(frame, field: str, unit: str):
     One line per scenario name (the controller's, unless the sweep named it);
     the other varied fields are pooled with the seeds (median over all of them).
     """
-    fig, ax = plt.subplots(figsize=(6.5, 4), layout="constrained")
+    fig, ax = _subplots(figsize=(6.5, 4))
     for name, rows in frame.groupby("name", sort=False):
         median, failed = _median_error_mm(rows, field)
         line = ax.plot(median.index, median.values, "o-", ms=3, label=_TITLES.get(name, name))
@@ -149,7 +155,7 @@ def sweep_heatmap_figure(frame, fields, name: str):
     grid = np.full((len(ys), len(xs)), np.nan)
     for (x, y), value in median.items():
         grid[ys.index(y), xs.index(x)] = value
-    fig, ax = plt.subplots(figsize=(6, 4.5), layout="constrained")
+    fig, ax = _subplots(figsize=(6, 4.5))
     finite = grid[np.isfinite(grid)]
     norm = LogNorm(vmin=max(finite.min(), 1e-4), vmax=finite.max()) if finite.size else None
     mesh = ax.pcolormesh(xs, ys, grid, norm=norm, cmap="viridis", shading="nearest")
@@ -167,5 +173,4 @@ def save(fig, path):
 
     with atomic_path(path, suffix=".png") as tmp:
         fig.savefig(tmp, dpi=110, format="png")
-    plt.close(fig)
     return path

@@ -35,8 +35,9 @@ rows are appended to ``rows.csv`` as points finish; a rerun with the same
 folder skips the points already there, so an interrupted sweep loses nothing
 (a line cut by a kill is dropped and its point rerun).  ``sweep.json`` in the
 folder records which points the sweep holds (and the package version that
-computed them), and a different sweep is refused there.  Rows depend only on their scenario, so the table of an interrupted and
-resumed sweep equals that of an uninterrupted one.
+computed them), and a different sweep is refused there.  Rows depend only on
+their scenario, so the table of an interrupted and resumed sweep equals that
+of an uninterrupted one.
 """
 
 from __future__ import annotations

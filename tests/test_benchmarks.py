@@ -12,12 +12,16 @@ BENCHMARKS = sorted((Path(__file__).resolve().parents[1] / "benchmarks").glob("b
 OUTPUTS = {
     "bench_controllers": ("controllers.json", "controllers.png"),
     "bench_peers": ("peers.json", "peers.png"),
+    "bench_sweeps": ("sweeps.json", "sweeps.png"),
 }
+#: Extra arguments keeping a script short (the sweep benchmark's size is its point count).
+EXTRA = {"bench_sweeps": ["--points", "6"]}
 
 
 def _run(script, tmp_path):
     return subprocess.run(
-        [sys.executable, str(script), "--repeats", "3", "--number", "2", "--out", str(tmp_path)],
+        [sys.executable, str(script), "--repeats", "3", "--number", "2", "--out", str(tmp_path)]
+        + EXTRA.get(script.stem, []),
         check=True,
         capture_output=True,
         text=True,
