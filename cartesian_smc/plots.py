@@ -26,7 +26,7 @@ _AXES = ("x", "y")
 
 def _subplots(*grid, figsize, **kwargs):
     """(figure, axes) like ``pyplot.subplots``, without pyplot."""
-    fig = Figure(figsize=figsize)
+    fig = Figure(figsize=figsize, layout="constrained")
     return fig, fig.subplots(*grid, **kwargs)
 
 
@@ -100,8 +100,8 @@ def timing_figure(timings, title: str, reference=None):
     medians = [t.median for t in timings]
     spread = [[t.median - t.q1 for t in timings], [t.q3 - t.median for t in timings]]
     ax.barh([t.name for t in timings], medians, xerr=spread, color="#1f77b4", capsize=3)
-    for y, value in enumerate(medians):
-        ax.text(value * 1.15, y, f"{value:.1f}", va="center", fontsize=8)
+    for y, t in enumerate(timings):
+        ax.text(t.q3 * 1.2, y, f"{t.median:.3g}", va="center", fontsize=8)
     if reference is not None:
         ax.axvline(reference[0], color="#d62728", lw=1, label=reference[1])
         ax.legend(loc="lower right", fontsize=8)

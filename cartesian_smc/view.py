@@ -327,6 +327,13 @@ class ResultView:
         vis["/Background"].set_property("bottom_color", _BACKGROUND[1])
         return arms
 
+    def _runs(self, arms):
+        """(result, its arm, its trace node, trace colour) for the result and the ghost."""
+        runs = [(self.result, arms[0], "trace", _TRACE_COLOR)]
+        if self.ghost is not None:
+            runs.append((self.ghost, arms[1], "ghost_trace", _GHOST_TRACE_COLOR))
+        return runs
+
     # ------------------------------------------------------------------ record
     def animation(self, vis):
         """Draw the scene on ``vis`` and record the run as a meshcat animation.
@@ -338,12 +345,8 @@ class ResultView:
         """
         import meshcat.animation
 
-        arms = self.draw(vis)
         anim = meshcat.animation.Animation(default_framerate=self.fps)
-        runs = [(self.result, arms[0], "trace", _TRACE_COLOR)]
-        if self.ghost is not None:
-            runs.append((self.ghost, arms[1], "ghost_trace", _GHOST_TRACE_COLOR))
-        for result, viz, trace, color in runs:
+        for result, viz, trace, color in self._runs(self.draw(vis)):
             idx = self._samples(result)
             points = self._trace(result, idx)
             for k in range(1, len(idx)):
@@ -404,10 +407,7 @@ class ResultView:
         """
         if not (math.isfinite(speed) and speed > 0):
             raise ValueError(f"speed must be a positive multiple of real time, got {speed!r}")
-        arms = self.draw(vis)
-        runs = [(self.result, arms[0], "trace", _TRACE_COLOR)]
-        if self.ghost is not None:
-            runs.append((self.ghost, arms[1], "ghost_trace", _GHOST_TRACE_COLOR))
+        runs = self._runs(self.draw(vis))
         frames = [(r, viz, trace, color, self._samples(r)) for r, viz, trace, color in runs]
         points = [self._trace(r, idx) for r, _, _, _, idx in frames]
         target = self._world(self.result.x_d[self._samples(self.result)])
