@@ -52,6 +52,9 @@ _GAIN_NAMES = {
 }
 
 
+_CONDITION_FIELDS = frozenset(Conditions.__dataclass_fields__)
+
+
 @dataclass(frozen=True)
 class Scenario:
     """Everything that determines one closed-loop run.
@@ -84,10 +87,10 @@ class Scenario:
         Boundary layer of the smooth sign (m/s).
     name : str
         Label of the run.
-    noise_q, noise_v, noise_seed, saturate, control_dt, payload_mass, payload_time, \
-viscous, coulomb
-        Realistic conditions, all off by default: see
-        :class:`~cartesian_smc.conditions.Conditions`.
+    conditions : Conditions
+        Realistic conditions (noise, saturation, digital control, payload,
+        friction), all off by default.  :meth:`replace` also takes their
+        fields directly: ``scenario.replace(noise_q=1e-4)``.
     """
 
     controller: str
@@ -105,15 +108,7 @@ viscous, coulomb
     sign: str = "exact"
     sign_width: float = 1e-3
     name: str = ""
-    noise_q: float = 0.0
-    noise_v: float = 0.0
-    noise_seed: int = 0
-    saturate: bool = False
-    control_dt: float | None = None
-    payload_mass: float = 0.0
-    payload_time: float = 0.0
-    viscous: float | tuple = 0.0
-    coulomb: float | tuple = 0.0
+    conditions: Conditions = field(default_factory=Conditions)
 
     def __post_init__(self):
         if self.controller not in CONTROLLERS:
@@ -127,19 +122,23 @@ viscous, coulomb
         if self.sign not in ("exact", "smooth"):
             raise ValueError(f"sign must be 'exact' or 'smooth', got {self.sign!r}")
         check_timing(self.dt, self.duration)
-        self.conditions().samples_per_control(self.dt)
+        self.conditions.samples_per_control(self.dt)
         object.__setattr__(self, "gains", {**PAPER_GAINS[self.controller], **self.gains})
         object.__setattr__(self, "name", self.name or self.controller)
 
     def replace(self, **changes) -> Scenario:
-        """A copy with some fields changed (gains are merged, not replaced)."""
+        """A copy with some fields changed.
+
+        Gains are merged, not replaced; fields of :class:`Conditions` (``noise_q``,
+        ``control_dt``, ...) change the scenario's conditions.
+        """
         if "gains" in changes:
             changes["gains"] = {**self.gains, **changes["gains"]}
+        condition_changes = {k: changes.pop(k) for k in list(changes) if k in _CONDITION_FIELDS}
+        if condition_changes:
+            base = changes.get("conditions", self.conditions)
+            changes["conditions"] = replace(base, **condition_changes)
         return replace(self, **changes)
-
-    def conditions(self) -> Conditions:
-        """The realistic conditions of this scenario."""
-        return Conditions(**{f: getattr(self, f) for f in Conditions.__dataclass_fields__})
 
     def as_dict(self) -> dict:
         """JSON-ready settings."""
@@ -195,5 +194,5 @@ def run(scenario: Scenario):
         dt=scenario.dt,
         duration=scenario.duration,
         scenario=scenario.as_dict(),
-        conditions=scenario.conditions(),
+        conditions=scenario.conditions,
     )

@@ -81,7 +81,7 @@ def test_friction_acts_in_the_true_plant(arm):
 )
 def test_bad_conditions_are_refused_at_the_scenario(changes, match):
     with pytest.raises(ValueError, match=match):
-        Scenario("case2", **changes)
+        Scenario("case2").replace(**changes)
 
 
 def test_negative_friction_is_refused(arm):

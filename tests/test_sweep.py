@@ -72,7 +72,7 @@ def test_grid_is_the_product_of_axes_seeds_and_controllers():
         0.5,
         3,
     )
-    assert p.scenario.kinematic_error == 0.5 and p.scenario.noise_seed == 2
+    assert p.scenario.kinematic_error == 0.5 and p.scenario.conditions.noise_seed == 2
 
 
 def test_monte_carlo_is_seeded():
