@@ -164,7 +164,7 @@ def _sweep(args) -> int:
         fields = [v.field for v in varies]
     else:
         ranges = dict(args.sample)
-        points = monte_carlo(args.controller, ranges, args.samples, args.seeds, base)
+        points = monte_carlo(args.controller, ranges, args.samples, args.seed, base)
         fields = list(ranges)
     where = args.scheduler or f"{args.workers or 'all'} local worker(s)"
     print(f"{len(points)} points on {where}; rows go to {args.out / 'rows.csv'}", flush=True)
@@ -348,6 +348,7 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument(
         "--seeds", type=int, default=1, help="seeds per grid point (random errors, noise)"
     )
+    sw.add_argument("--seed", type=int, default=0, help="seed of a Monte Carlo draw")
     sw.add_argument(
         "--random-error",
         action="store_true",

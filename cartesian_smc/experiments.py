@@ -24,6 +24,7 @@ from dataclasses import asdict, dataclass, field, replace
 from .assets import paper_arm
 from .conditions import Conditions
 from .controllers import AdaptiveCartesian, SlidingModeCartesian, SmoothSign, TimeBaseGenerator
+from .robot import check_parameter_error
 from .simulator import check_timing, simulate
 from .trajectory import Circle, check_workspace
 
@@ -122,6 +123,9 @@ class Scenario:
         if self.sign not in ("exact", "smooth"):
             raise ValueError(f"sign must be 'exact' or 'smooth', got {self.sign!r}")
         check_timing(self.dt, self.duration)
+        check_parameter_error("dynamic", self.dynamic_error, self.random_error)
+        check_parameter_error("kinematic", self.kinematic_error, self.random_error)
+        Circle(period=self.period)  # refuses a period that is not > 0
         self.conditions.samples_per_control(self.dt)
         object.__setattr__(self, "gains", {**PAPER_GAINS[self.controller], **self.gains})
         object.__setattr__(self, "name", self.name or self.controller)

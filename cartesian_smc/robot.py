@@ -53,7 +53,7 @@ import pinocchio as pin
 from .errors import ModelError
 from .linalg import RCOND_MIN, solve_checked
 
-__all__ = ["Robot", "ParameterError", "STANDARD_GRAVITY"]
+__all__ = ["Robot", "ParameterError", "STANDARD_GRAVITY", "check_parameter_error"]
 
 #: Standard gravity (m/s²).
 STANDARD_GRAVITY = 9.80665
@@ -111,6 +111,22 @@ def _parse_axes(axes) -> np.ndarray:
     if A.ndim != 2 or A.shape[1] != 3 or not np.allclose(A @ A.T, np.eye(A.shape[0]), atol=1e-9):
         raise ModelError(f"task axes must be orthonormal rows of shape (m, 3), got {A.tolist()}")
     return A
+
+
+def check_parameter_error(label: str, e: float, random: bool = False) -> None:
+    """Refuse a relative parameter error that would make a parameter ≤ 0.
+
+    Raises
+    ------
+    ValueError
+        ``e`` not finite, ``e ≤ −1``, or ``|e| ≥ 1`` with ``random`` (the
+        per-parameter draws span [−|e|, |e|]).
+    """
+    if not math.isfinite(e) or e <= -1.0 or (random and abs(e) >= 1.0):
+        raise ValueError(
+            f"{label} parameter error must be a finite relative error > -1 "
+            f"(and |e| < 1 when random=True, so every factor stays positive), got {e!r}"
+        )
 
 
 def _checked(*labels):
@@ -651,12 +667,8 @@ class Robot:
         Robot
             A new robot; this one is left untouched.
         """
-        for label, e in (("dynamic", dynamic), ("kinematic", kinematic)):
-            if not math.isfinite(e) or e <= -1.0 or (random and abs(e) >= 1.0):
-                raise ValueError(
-                    f"{label} parameter error must be a finite relative error > -1 "
-                    f"(and |e| < 1 when random=True, so every factor stays positive), got {e!r}"
-                )
+        check_parameter_error("dynamic", dynamic, random)
+        check_parameter_error("kinematic", kinematic, random)
         rng = np.random.default_rng(seed)
 
         def factor(e, size=None):

@@ -16,7 +16,8 @@ name, controller    the scenario's name and its controller
 seed                the seed of random parameter errors and of noise
 <varied fields>     the value of each varied field
 status              ``complete``, ``diverged``, ``singular`` (a singular (estimated)
-                    Jacobian stopped it), ``unreachable`` (path out of the workspace)
+                    Jacobian stopped it), ``unreachable`` (path out of the workspace),
+                    ``invalid`` (a setting refused when the run was built, e.g. a gain ≤ 0)
 reason              why it failed (empty when complete)
 settling_time_s     first time after which the error stays within 1 mm (NaN: never)
 rms_error_m         RMS of the error norm over the last third of the run
@@ -286,6 +287,9 @@ def run_point(point: Point) -> dict:
         return row
     except (WorkspaceError, SingularJacobianError) as exc:
         row.update(status="unreachable", reason=str(exc))
+        return row
+    except ValueError as exc:  # a setting refused when the run is built, e.g. a gain ≤ 0
+        row.update(status="invalid", reason=str(exc))
         return row
     m = summarize(result)
     claim = {"case1": claim_case1, "case2": claim_case2, "tbg": claim_tbg}[point.controller]

@@ -53,6 +53,14 @@ def test_bad_vary_on_the_command_line_names_it(tmp_path, capsys):
     assert not (tmp_path / "rows.csv").exists()
 
 
+@pytest.mark.parametrize(
+    "spec, match", [("param_error=-1.5,0", "parameter error"), ("period=0,3", "period")]
+)
+def test_settings_out_of_range_are_refused_before_any_run(spec, match):
+    with pytest.raises(ValueError, match=match):
+        grid(["case2"], [parse_vary(spec)])
+
+
 def test_gain_of_another_controller_is_refused():
     with pytest.raises(ValueError, match="gamma_p.*case1"):
         grid(["case1"], [parse_vary("gamma_p=1,2")])
@@ -90,9 +98,12 @@ def test_failed_points_are_rows_not_crashes():
         # the stretched arm, q2 = 0, is singular: refused before the run
         grid(["case2"], [parse_vary("q0[1]=0")], base=SHORT),
         grid(["case2"], [parse_vary("param_error=0")], base=SHORT),
+        # a negative gain is refused when the run is built
+        grid(["case2"], [parse_vary("K_d=-5")], base=SHORT),
     )
     frame = sweep(points, workers=1, progress=False)
-    assert frame["status"].tolist() == ["diverged", "unreachable", "complete"]
+    assert frame["status"].tolist() == ["diverged", "unreachable", "complete", "invalid"]
+    assert "K_d" in frame["reason"][3] and "-5" in frame["reason"][3]
     assert "diverged at t" in frame["reason"][0] and "singular" in frame["reason"][1]
     assert np.isnan(frame["rms_error_m"][0]) and frame["rms_error_m"][2] < 1e-3
     assert frame["reason"][2] == ""
@@ -197,3 +208,15 @@ def test_sweep_cli_writes_table_and_figures(tmp_path, capsys):
 
 def test_every_field_is_documented_with_a_unit():
     assert all(isinstance(unit, str) and unit for unit in FIELDS.values())
+
+
+def test_monte_carlo_on_the_command_line_is_seeded(tmp_path, capsys):
+    args = ["sweep", "--controller", "case2", "--sample", "noise_q=0:1e-3", "--samples", "3"]
+    args += ["--duration", "0.6", "--seed", "5", "--workers", "1", "--no-progress"]
+    assert main([*args, "--out", str(tmp_path / "a")]) == 0
+    assert main([*args, "--out", str(tmp_path / "b")]) == 0
+    a, b = load(tmp_path / "a"), load(tmp_path / "b")
+    pd.testing.assert_frame_equal(a, b)
+    assert a["noise_q"].nunique() == 3 and a["seed"].tolist() == [5, 6, 7]
+    assert main([*args, "--vary", "period=2", "--out", str(tmp_path / "c")]) == 2
+    assert "not both" in capsys.readouterr().err
