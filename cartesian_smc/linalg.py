@@ -7,10 +7,22 @@ singular configuration; here every factorisation is checked first.
 The check uses LAPACK's ``dgecon`` estimate of the reciprocal 1-norm
 condition number, computed from the LU factors already needed for the
 solve (no SVD per step), and of LAPACK's ``dlange`` 1-norm of J (five
-times cheaper than the same norm through NumPy on a 2×2).  A Jacobian whose estimate falls below
-``rcond_min`` (default :data:`RCOND_MIN` = 1e-4, i.e. a condition number
-above 10⁴) is refused with :class:`~cartesian_smc.errors.SingularJacobianError`;
-only then is an SVD taken, to report the smallest singular value.
+times cheaper than the same norm through NumPy on a 2×2).  A Jacobian whose
+estimate falls below ``rcond_min`` (default :data:`RCOND_MIN` = 1e-4, i.e. a
+condition number above 10⁴) is refused with
+:class:`~cartesian_smc.errors.SingularJacobianError`; only then is an SVD
+taken, to report the smallest singular value.
+
+Most Jacobians of a run are far from singular, and for them a cheaper
+sufficient test decides first.  For an n×n matrix, σ_min ≥ |det A| / σ_max^{n−1}
+and σ_max ≤ ‖A‖_F, so rcond₂ ≥ |det A| / ‖A‖_F^n; and rcond₁ ≥ rcond₂ / n.
+|det A| is the product of the LU pivots, ‖A‖_F one BLAS ``dnrm2``.  When this
+lower bound already reaches ``rcond_min``, the true rcond₁ does, hence so does
+``dgecon``'s estimate (it bounds ‖A⁻¹‖₁ from below): the matrix is accepted
+without calling ``dgecon``.  Otherwise ``dgecon`` decides, so the decision is
+always the one ``dgecon`` alone would take.  The bound loosens with n (for
+the identity it is 1/n^{n/2+1}), so the shortcut serves small tasks such as
+the planar m = n = 2 of the paper; larger ones fall through to ``dgecon``.
 
 For the Table 1 arm, cond₁(J) ≈ 4/|sin q₂| away from the stretched and folded
 poses, so the default refuses roughly |q₂| < 0.03° from q₂ = 0 or π.
@@ -18,7 +30,10 @@ poses, so the default refuses roughly |q₂| < 0.03° from q₂ = 0 or π.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from scipy.linalg.blas import dnrm2
 from scipy.linalg.lapack import dgecon, dgetrf, dgetrs, dlange
 
 from .errors import SingularJacobianError
@@ -55,10 +70,14 @@ def factor_checked(A, q, rcond_min: float = RCOND_MIN, label: str = "J"):
         below ``rcond_min``.
     """
     lu, piv, info = dgetrf(A)
-    if info == 0:
-        rcond = dgecon(lu, dlange("1", A), norm="1")[0]
-    else:
+    if info != 0:
         rcond = 0.0
+    else:
+        n = A.shape[0]
+        bound = abs(math.prod(lu.diagonal().tolist())) / (n * dnrm2(A.ravel()) ** n)
+        if bound >= rcond_min:  # sufficient: rcond₁ ≥ |det A| / (n ‖A‖_F^n) (module docstring)
+            return lu, piv
+        rcond = dgecon(lu, dlange("1", A), norm="1")[0]
     if not rcond >= rcond_min:
         sigma_min = np.linalg.svd(A, compute_uv=False)[-1]
         raise SingularJacobianError(q, sigma_min, rcond, rcond_min, label)

@@ -115,8 +115,10 @@ class SlidingModeCartesian:
     def torque(self, t, q, v, x, xdot, z):
         """u of eq. (17) and ż = (sgn(S_e), 0)."""
         m = self.estimate.m
-        _, S_d, S_e, alpha, dx, xdot_d = self.surfaces(t, x, xdot, z)
-        X_r = xdot_d - alpha * dx + S_d - self.gamma_p * z[:m]  # (13)
+        S_e = self.surfaces(t, x, xdot, z)[2]
+        # (13): Ẋ_r2 = ẋ_d − α₂Δx + S_d − γ_p σ, which is ẋ − S_e − γ_p σ since
+        # S_e = ẋ − ẋ_d + α₂Δx − S_d (two operations fewer on the hot path)
+        X_r = xdot - S_e - self.gamma_p * z[:m]
         J_hat = self.estimate._jacobian(q)
         S_r = v - solve_checked(J_hat, X_r, q, self.estimate.rcond_min, "Ĵ")  # (12)
         zdot = np.concatenate((self.sign(S_e), self._zero))  # (13): σ̇ = sgn(S_e), Ṡ_x(t₀) = 0
