@@ -27,19 +27,15 @@ information) and ``controllers.png`` into ``--out`` (default
 from __future__ import annotations
 
 import argparse
-import itertools
-import json
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
-from cartesian_smc import plots
 from cartesian_smc.experiments import build, paper_experiments, run
-from cartesian_smc.files import write_text
 from cartesian_smc.integrators import rk4_step
 from cartesian_smc.simulator import closed_loop
-from cartesian_smc.timing import format_table, machine_info, measure
+from cartesian_smc.timing import cycling, format_table, measure, write_results
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 CONTROLLERS = ("case1", "case2", "tbg")
@@ -78,12 +74,6 @@ def floor(controller):
         controller.estimate.frame_id,
     )
     return lambda q, v: pin.computeFrameJacobian(model, data, q, fid, LWA)
-
-
-def cycling(fn, arguments):
-    """A function of no argument calling ``fn(*a)`` for each ``a`` of ``arguments`` in turn."""
-    supply = itertools.cycle(arguments).__next__
-    return lambda: fn(*supply())
 
 
 def bench(controller_name, repeats, number, experiment_repeats):
@@ -176,17 +166,14 @@ def main(argv=None):
         ],
     )
     print(table)
-    payload = {"machine": machine_info(), "repeats": args.repeats, "number": args.number}
-    payload["rows"] = rows
-    written = [write_text(args.out / "controllers.json", json.dumps(payload, indent=2))]
-    fig = plots.timing_figure(
+    write_results(
+        args.out,
+        "controllers",
+        {"repeats": args.repeats, "number": args.number, "rows": rows},
         bars,
         "Controller evaluation, its Pinocchio floor, and one closed-loop RK4 step",
         reference=(PERIOD_US, "1 kHz control period"),
     )
-    written.append(plots.save(fig, args.out / "controllers.png"))
-    for path in written:
-        print(f"wrote {path}")
     return rows
 
 

@@ -29,17 +29,14 @@ with a note.  Writes ``peers.json`` and ``peers.png`` into ``--out``.
 from __future__ import annotations
 
 import argparse
-import itertools
-import json
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
-from cartesian_smc import paper_arm, plots
-from cartesian_smc.files import write_text
+from cartesian_smc import paper_arm
 from cartesian_smc.integrators import rk4_step
-from cartesian_smc.timing import format_table, machine_info, measure
+from cartesian_smc.timing import cycling, format_table, machine_info, measure, write_results
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 DT = 1e-3
@@ -51,11 +48,6 @@ def random_states(n, count=16, seed=3):
     """Seeded (q, v, a, u) tuples, each shape (n,)."""
     rng = np.random.default_rng(seed)
     return [tuple(rng.uniform(-2, 2, n) for _ in range(4)) for _ in range(count)]
-
-
-def cycling(fn, arguments):
-    supply = itertools.cycle(arguments).__next__
-    return lambda: fn(*supply())
 
 
 #: Largest relative difference seen by each cross-check of this run.
@@ -258,11 +250,9 @@ def main(argv=None):
     info = machine_info(("pin", "numpy", "scipy", "mujoco", "roboticstoolbox-python"))
     payload = {"machine": info, "agreement": AGREEMENT, "peers": peers, "rows": rows}
     payload["largest_relative_differences"] = DIFFERENCES
-    written = [write_text(args.out / "peers.json", json.dumps(payload, indent=2))]
-    fig = plots.timing_figure(bars, "The Table 1 arm: Pinocchio, MuJoCo, roboticstoolbox")
-    written.append(plots.save(fig, args.out / "peers.png"))
-    for path in written:
-        print(f"wrote {path}")
+    write_results(
+        args.out, "peers", payload, bars, "The Table 1 arm: Pinocchio, MuJoCo, roboticstoolbox"
+    )
     return rows
 
 

@@ -15,17 +15,14 @@ Writes ``sweeps.json`` and ``sweeps.png`` into ``--out``.
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 import time
 from pathlib import Path
 
 import pandas as pd
 
-from cartesian_smc import plots
-from cartesian_smc.files import write_text
 from cartesian_smc.sweep import Vary, grid, sweep
-from cartesian_smc.timing import Timing, format_table, machine_info
+from cartesian_smc.timing import Timing, format_table, machine_info, write_results
 
 
 def points(count: int):
@@ -106,11 +103,9 @@ def main(argv=None):
     print(f"(µs per sweep: {', '.join(f'{t.median:.0f}' for t in timings.values())})")
     payload = {"machine": machine_info(("pin", "numpy", "dask", "distributed")), "rows": rows}
     payload["timings"] = [t.as_dict() for t in timings.values()]
-    written = [write_text(args.out / "sweeps.json", json.dumps(payload, indent=2))]
-    fig = plots.timing_figure(list(timings.values()), f"One sweep of {n} runs (0.5 s each)")
-    written.append(plots.save(fig, args.out / "sweeps.png"))
-    for path in written:
-        print(f"wrote {path}")
+    write_results(
+        args.out, "sweeps", payload, timings.values(), f"One sweep of {n} runs (0.5 s each)"
+    )
     return rows
 
 

@@ -8,13 +8,15 @@ same run are reported.
 from __future__ import annotations
 
 import importlib.metadata
+import itertools
+import json
 import os
 import platform
 import statistics
 import timeit
 from dataclasses import dataclass
 
-__all__ = ["Timing", "measure", "format_table", "machine_info"]
+__all__ = ["Timing", "measure", "cycling", "format_table", "machine_info", "write_results"]
 
 
 @dataclass(frozen=True)
@@ -62,6 +64,15 @@ def measure(name: str, fn, repeats: int = 50, number: int = 200) -> Timing:
     return Timing(name, median, q1, q3, repeats, number)
 
 
+def cycling(fn, arguments):
+    """A function of no argument calling ``fn(*a)`` for each ``a`` of ``arguments`` in turn.
+
+    Timing it visits several states instead of one (no cache can flatter the result).
+    """
+    supply = itertools.cycle(arguments).__next__
+    return lambda: fn(*supply())
+
+
 def format_table(rows, headers) -> str:
     """A plain-text table: ``rows`` of already formatted cells."""
     widths = [max(len(str(c)) for c in col) for col in zip(headers, *rows, strict=True)]
@@ -92,3 +103,38 @@ def machine_info(packages=("pin", "numpy", "scipy", "cartesian-smc")) -> dict:
         "python": platform.python_version(),
         "versions": versions,
     }
+
+
+def write_results(out, stem: str, payload: dict, timings, title: str, reference=None):
+    """Write a benchmark's ``<stem>.json`` (with :func:`machine_info`) and ``<stem>.png``.
+
+    Parameters
+    ----------
+    out : Path
+        Folder (created).
+    stem : str
+        File name without suffix.
+    payload : dict
+        The results; ``machine`` is added unless present.
+    timings : list of Timing
+        The bars of the chart (:func:`cartesian_smc.plots.timing_figure`).
+    title : str
+        Title of the chart.
+    reference : (float, str), optional
+        A vertical line on the chart and its label.
+
+    Returns
+    -------
+    list of Path
+        The two files, each also printed.
+    """
+    from . import plots
+    from .files import write_text
+
+    payload = {"machine": machine_info(), **payload}
+    written = [write_text(out / f"{stem}.json", json.dumps(payload, indent=2))]
+    fig = plots.timing_figure(list(timings), title, reference=reference)
+    written.append(plots.save(fig, out / f"{stem}.png"))
+    for path in written:
+        print(f"wrote {path}")
+    return written
