@@ -30,7 +30,13 @@ def _subplots(*grid, figsize, **kwargs):
     return fig, fig.subplots(*grid, **kwargs)
 
 
-_TITLES = {"case1": "Theorem 1", "case2": "Theorem 2", "tbg": "TBG"}
+_TITLES = {
+    "case1": "Theorem 1",
+    "case2": "Theorem 2",
+    "tbg": "TBG",
+    "case2_theory": "Theorem 2, γ_p raised to ζ",
+    "tbg_theory": "TBG, γ_p raised to ζ",
+}
 
 
 def _label(result) -> str:
@@ -126,7 +132,7 @@ def sweep_line_figure(frame, field: str, unit: str):
     One line per scenario name (the controller's, unless the sweep named it);
     the other varied fields are pooled with the seeds (median over all of them).
     """
-    fig, ax = _subplots(figsize=(6.5, 4))
+    fig, ax = _subplots(figsize=(8.5, 4))
     for name, rows in frame.groupby("name", sort=False):
         median, failed = _median_error_mm(rows, field)
         line = ax.plot(median.index, median.values, "o-", ms=3, label=_TITLES.get(name, name))
@@ -140,7 +146,7 @@ def sweep_line_figure(frame, field: str, unit: str):
         f"Tracking error against {field} (median over seeds; ✕: a run failed)", fontsize=10
     )
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     return fig
 
 
