@@ -9,8 +9,10 @@ from .assets import paper_arm, urdf_path
 from .errors import (
     CartesianSMCError,
     ModelError,
+    RobotMismatchError,
     SimulationError,
     SingularJacobianError,
+    ViewerConnectionError,
     WorkspaceError,
 )
 from .robot import ParameterError, Robot
@@ -22,8 +24,10 @@ __all__ = [
     "ModelError",
     "ParameterError",
     "Robot",
+    "RobotMismatchError",
     "SimulationError",
     "SingularJacobianError",
+    "ViewerConnectionError",
     "WorkspaceError",
     "paper_arm",
     "urdf_path",

@@ -243,7 +243,8 @@ def reproduce(
     )
     written.append(
         write_text(
-            out / "report.md", _report(results, scenarios, diagnostics, ambiguity_rows, frame)
+            out / "report.md",
+            _report(results, scenarios, diagnostics, ambiguity_rows, frame, animations),
         )
     )
     for path in written:
@@ -263,7 +264,7 @@ def _ambiguity_study(workers, log):
     return rows
 
 
-def _report(results, scenarios, diagnostics, ambiguity_rows, robustness) -> str:
+def _report(results, scenarios, diagnostics, ambiguity_rows, robustness, animations) -> str:
     paper_claims, theory_claims = _verdicts(results)
     s = scenarios["case1"]
     lines = [
@@ -390,4 +391,12 @@ def _report(results, scenarios, diagnostics, ambiguity_rows, robustness) -> str:
         "![Robustness](robustness/error_vs_param_error.png)",
         "",
     ]
+    if animations:
+        lines += [
+            "## Animations",
+            "",
+            "Standalone meshcat animations (open in any browser; `FILE.html#t=1.5` opens "
+            "paused at t = 1.5 s): " + ", ".join(f"[{name}]({name})" for name in _ANIMATIONS) + ".",
+            "",
+        ]
     return "\n".join(lines)

@@ -143,15 +143,23 @@ def _realistic_stepper(robot, controller, conditions: Conditions, dt):
 
     held = []
 
-    def step(k, t, s):
+    def hold(k, t, s):
+        """The held (u, ż); a new control sample every ``ratio`` plant steps."""
         true = plant.at(t)
         if k % ratio == 0:  # a control sample: measure, compute, hold
             held[:] = control(true, t, s, draw())
-        u, zdot = held
+        return true, held[0], held[1]
+
+    def step(k, t, s):
+        true, u, zdot = hold(k, t, s)
         s_next = rk4_step(lambda tau, y: (derivative(true, y, u, zdot), None), t, s, dt)[0]
         return s_next, (*truth(true, s), u)
 
-    return step, sample
+    def held_sample(k, t, s):
+        true, u, _ = hold(k, t, s)
+        return (*truth(true, s), u)
+
+    return step, held_sample
 
 
 def simulate(

@@ -53,6 +53,8 @@ def test_digital_controller_holds_the_torque_between_samples(case2):
     result = run(case2.replace(control_dt=5e-3))
     blocks = result.u[:-1].reshape(-1, 5, 2)  # 5 plant steps per control period
     np.testing.assert_array_equal(blocks, np.repeat(blocks[:, :1], 5, axis=1))
+    odd = run(case2.replace(control_dt=3e-3, duration=0.5))  # 500 steps: the last is held
+    np.testing.assert_array_equal(odd.u[-1], odd.u[-2])
 
 
 def test_payload_changes_the_true_plant_from_its_time_on(case2):
