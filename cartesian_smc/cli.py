@@ -181,6 +181,12 @@ def _sweep(args) -> int:
     return 0
 
 
+def _add_timing(parser):
+    """The RK4 step and the length of a run, for every command that simulates."""
+    parser.add_argument("--dt", type=float, default=1e-3, help="RK4 step, s (default 0.001)")
+    parser.add_argument("--duration", type=float, default=3.0, help="s (default 3)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``cartesian-smc``."""
     from pathlib import Path
@@ -272,8 +278,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar=("Q1", "Q2"),
         help="initial joint position, rad",
     )
-    sim.add_argument("--dt", type=float, default=1e-3, help="RK4 step, s (default 0.001)")
-    sim.add_argument("--duration", type=float, default=3.0, help="s (default 3)")
+    _add_timing(sim)
     sim.add_argument(
         "--sign",
         choices=["exact", "smooth"],
@@ -355,8 +360,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="per-parameter random errors within ±|param_error| instead of uniform ones",
     )
     sw.add_argument("--saturate", action="store_true", help="clip torques at the URDF limits")
-    sw.add_argument("--duration", type=float, default=3.0, help="s (default 3)")
-    sw.add_argument("--dt", type=float, default=1e-3, help="RK4 step, s (default 0.001)")
+    _add_timing(sw)
     sw.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler, e.g. tcp://host:8786")
     sw.add_argument("--workers", type=int, help="local processes (default: one per core)")
     sw.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")

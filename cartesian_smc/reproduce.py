@@ -57,17 +57,18 @@ AMBIGUITIES = {
 }
 
 
-def _run_one(scenario):
-    return run(scenario)
+def _parallel_map(fn, items, workers: int) -> list:
+    """``[fn(i) for i in items]``, in ``workers`` processes when that helps; in order."""
+    items = list(items)
+    if workers <= 1 or len(items) < 2:
+        return [fn(i) for i in items]
+    with ProcessPoolExecutor(max_workers=min(workers, len(items))) as pool:
+        return list(pool.map(fn, items))
 
 
 def run_many(scenarios, workers: int = 2):
     """Run scenarios, in parallel processes when ``workers > 1``; results in order."""
-    scenarios = list(scenarios)
-    if workers <= 1 or len(scenarios) < 2:
-        return [run(s) for s in scenarios]
-    with ProcessPoolExecutor(max_workers=min(workers, len(scenarios))) as pool:
-        return list(pool.map(_run_one, scenarios))
+    return _parallel_map(run, scenarios, workers)
 
 
 #: The figures written: file name -> (kind, runs shown, title).
@@ -195,17 +196,12 @@ def reproduce(
         (out / name, kind, [results[k] for k in keys], title)
         for name, (kind, keys, title) in drawings.items()
     ]
-    if workers > 1:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            done = list(pool.map(_draw, jobs))
-    else:
-        done = [_draw(job) for job in jobs]
+    done = _parallel_map(_draw, jobs, workers)
     written += [path for path, _ in done]
     timing["drawing_s"] = time.perf_counter() - start
-    for kind in ("figures", "animations"):
-        seconds = [s for (p, s) in done if (p.suffix == ".html") == (kind == "animations")]
-        if seconds:
-            timing[f"{kind}_cpu_s"] = sum(seconds)
+    for path, seconds in done:
+        key = "animations_cpu_s" if path.suffix == ".html" else "figures_cpu_s"
+        timing[key] = timing.get(key, 0.0) + seconds
 
     summary = {name: summarize(r) for name, r in results.items()}
     diagnostics = {}

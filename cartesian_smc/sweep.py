@@ -204,6 +204,14 @@ def _bases(controllers, base: dict | None) -> list:
     return [Scenario(c, name=c).replace(**(base or {})) for c in controllers]
 
 
+def _point(index: int, base: Scenario, seed: int, values: dict) -> Point:
+    """Point ``index``: ``base`` with the seed (of random errors and noise) and ``values``."""
+    scenario = base.replace(seed=seed, noise_seed=seed)
+    for name, value in values.items():
+        scenario = _apply(scenario, name, value)
+    return Point(index, scenario.controller, seed, values, scenario)
+
+
 def grid(controllers, varies, seeds: int = 1, base: dict | None = None) -> list:
     """Every combination of the varied values, per controller and seed.
 
@@ -228,10 +236,7 @@ def grid(controllers, varies, seeds: int = 1, base: dict | None = None) -> list:
     for scenario in _bases(controllers, base):
         for values in combos:
             for seed in range(seeds):
-                s = scenario.replace(seed=seed, noise_seed=seed)
-                for name, value in values.items():
-                    s = _apply(s, name, value)
-                points.append(Point(len(points), s.controller, seed, values, s))
+                points.append(_point(len(points), scenario, seed, values))
     return points
 
 
@@ -257,10 +262,7 @@ def monte_carlo(controllers, ranges: dict, samples: int, seed: int = 0, base=Non
     for scenario in _bases(controllers, base):
         for k in range(samples):
             values = {f: float(rng.uniform(lo, hi)) for f, (lo, hi) in ranges.items()}
-            s = scenario.replace(seed=seed + k, noise_seed=seed + k)
-            for name, value in values.items():
-                s = _apply(s, name, value)
-            points.append(Point(len(points), s.controller, seed + k, values, s))
+            points.append(_point(len(points), scenario, seed + k, values))
     return points
 
 
@@ -285,7 +287,7 @@ def run_point(point: Point) -> dict:
         singular = isinstance(exc.__cause__, SingularJacobianError)
         row.update(status="singular" if singular else "diverged", reason=str(exc))
         return row
-    except (WorkspaceError, SingularJacobianError) as exc:
+    except WorkspaceError as exc:
         row.update(status="unreachable", reason=str(exc))
         return row
     except ValueError as exc:  # a setting refused when the run is built, e.g. a gain ≤ 0

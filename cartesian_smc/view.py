@@ -314,13 +314,14 @@ class ResultView:
         arms = [self._arm(vis, "arm")]
         if self.ghost is not None:
             arms.append(self._arm(vis, "ghost", _GHOST_RGBA))
-        vis[f"{ROOT}/path"].set_object(_line(self._world(self.result.x_d), _PATH_COLOR))
+        path = self._world(self.result.x_d)
+        vis[f"{ROOT}/path"].set_object(_line(path, _PATH_COLOR))
         vis[f"{ROOT}/target"].set_object(
             mg.Sphere(_MARKER_RADIUS), mg.MeshLambertMaterial(color=_PATH_COLOR)
         )
         # meshcat's camera looks at the world origin: bring the centre of the desired
         # path there by moving the whole drawing (transforms of children are relative).
-        vis[ROOT].set_transform(_translation(-self._world(self.result.x_d).mean(axis=0)))
+        vis[ROOT].set_transform(_translation(-path.mean(axis=0)))
         vis["/Cameras/default/rotated/<object>"].set_property("position", list(_CAMERA))
         vis["/Axes"].set_property("visible", False)
         vis["/Background"].set_property("top_color", _BACKGROUND[0])
@@ -328,11 +329,21 @@ class ResultView:
         return arms
 
     def _runs(self, arms):
-        """(result, its arm, its trace node, trace colour) for the result and the ghost."""
+        """The drawn runs, the result then the ghost, each as a tuple
+        (run, its arm, its trace node, trace colour, samples shown at the frames,
+        world positions (m) of the task point at those samples)."""
         runs = [(self.result, arms[0], "trace", _TRACE_COLOR)]
         if self.ghost is not None:
             runs.append((self.ghost, arms[1], "ghost_trace", _GHOST_TRACE_COLOR))
-        return runs
+        drawn = []
+        for result, arm, trace, color in runs:
+            idx = self._samples(result)
+            drawn.append((result, arm, trace, color, idx, self._trace(result, idx)))
+        return drawn
+
+    def _target(self) -> np.ndarray:
+        """World position (m) of x_d at each frame, shape (frames, 3)."""
+        return self._world(self.result.x_d[self._samples(self.result)])
 
     # ------------------------------------------------------------------ record
     def animation(self, vis):
@@ -346,24 +357,17 @@ class ResultView:
         import meshcat.animation
 
         anim = meshcat.animation.Animation(default_framerate=self.fps)
-        for result, viz, trace, color in self._runs(self.draw(vis)):
-            idx = self._samples(result)
-            points = self._trace(result, idx)
-            for k in range(1, len(idx)):
-                node = vis[f"{ROOT}/{trace}/{k:05d}"]
-                node.set_object(_line(points[k - 1 : k + 1], color))
-                anim.at_frame(vis, 0)[f"{ROOT}/{trace}/{k:05d}"].set_property(
-                    "visible", "boolean", False
-                )
-                anim.at_frame(vis, k)[f"{ROOT}/{trace}/{k:05d}"].set_property(
-                    "visible", "boolean", True
-                )
+        for result, viz, trace, color, idx, points in self._runs(self.draw(vis)):
+            for k in range(1, len(idx)):  # segment k appears at frame k
+                segment = f"{ROOT}/{trace}/{k:05d}"
+                vis[segment].set_object(_line(points[k - 1 : k + 1], color))
+                anim.at_frame(vis, 0)[segment].set_property("visible", "boolean", False)
+                anim.at_frame(vis, k)[segment].set_property("visible", "boolean", True)
             for frame, k in enumerate(idx):
                 viz.viewer = anim.at_frame(vis, frame)
                 viz.display(result.q[k])
             viz.viewer = vis
-        target = self._world(self.result.x_d[self._samples(self.result)])
-        for frame, p in enumerate(target):
+        for frame, p in enumerate(self._target()):
             anim.at_frame(vis, frame)[f"{ROOT}/target"].set_transform(_translation(p))
         vis.set_animation(anim, play=True, repetitions=1)
         return anim
@@ -408,16 +412,14 @@ class ResultView:
         if not (math.isfinite(speed) and speed > 0):
             raise ValueError(f"speed must be a positive multiple of real time, got {speed!r}")
         runs = self._runs(self.draw(vis))
-        frames = [(r, viz, trace, color, self._samples(r)) for r, viz, trace, color in runs]
-        points = [self._trace(r, idx) for r, _, _, _, idx in frames]
-        target = self._world(self.result.x_d[self._samples(self.result)])
+        target = self._target()
         start = clock()
-        for frame in range(max(len(f[4]) for f in frames)):
-            for (r, viz, trace, color, idx), pts in zip(frames, points, strict=True):
+        for frame in range(max(len(run[4]) for run in runs)):
+            for result, viz, trace, color, idx, points in runs:
                 k = min(frame, len(idx) - 1)
-                viz.display(r.q[idx[k]])
+                viz.display(result.q[idx[k]])
                 if k >= 1:
-                    vis[f"{ROOT}/{trace}"].set_object(_line(pts[: k + 1], color))
+                    vis[f"{ROOT}/{trace}"].set_object(_line(points[: k + 1], color))
             vis[f"{ROOT}/target"].set_transform(_translation(target[min(frame, len(target) - 1)]))
             delay = start + frame / (self.fps * speed) - clock()
             if delay > 0:
