@@ -5,18 +5,20 @@
 Everything is timed in the same run, on the paper's experiments (Table 1 arm,
 Table 2 gains, 95% error; the baselines with their rule's gains) and on Case 2
 tracking a 6-D pose on ur5 (``--pose-robot``), at 16 states recorded along each
-controller's own 3 s run, visited in turn:
+controller's own 3 s run, visited in turn (:mod:`cartesian_smc.costs`):
 
 * ``torque``: one controller evaluation u, ż = controller.torque(t, q, q̇, x, ẋ, z);
+* ``batched``: the same law evaluated for 64 runs at once, per run;
 * ``floor``: the bare Pinocchio calls that evaluation cannot avoid — for
   Case 1 the kinematics pass giving J and J̇ and the three regressor
   evaluations of Y_r; for Case 2 and the TBG the Jacobian Ĵ of the estimated
-  robot — and the ratio torque / floor;
-* ``rk4 step``: one step of the closed loop (four controller evaluations, four
-  measurements and four ABA calls), beside 4 × (torque + ABA) measured here;
+  robot — and the ratios torque / floor;
+* ``rk4 step``: one step of the closed loop (four measurements, controller
+  evaluations and ABA calls) of one run, and per run of a batch of 64;
+* ``mj_step``: MuJoCo's plant-only RK4 step (``mj_step``) on the same arm,
+  written from the same Pinocchio model (:mod:`cartesian_smc.mjcf`);
 * ``experiment``: one whole 3 s run at dt = 1 ms (build, workspace check,
-  3000 steps, recording), and from it the real-time factor (simulated
-  seconds per wall-clock second);
+  3000 steps, recording);
 * the fraction of a 1 kHz control period (1000 µs) one evaluation uses.
 
 Medians and quartiles over ``--repeats`` batches of ``--number`` calls (the
@@ -67,12 +69,15 @@ def main(argv=None):
             [
                 r["controller"],
                 f"{r['torque_us']:.1f}",
+                f"{r['batched_torque_us']:.2f}",
                 f"{r['floor_us']:.2f}",
                 f"{r['torque_over_floor']:.1f}",
+                f"{r['batched_over_floor']:.2f}",
                 f"{r['rk4_step_us']:.1f}",
-                f"{r['step_over_four_torque_aba']:.2f}",
+                f"{r['batched_step_us']:.1f}",
+                f"{r['mj_step_us']:.2f}",
+                f"{r['batched_step_over_mj_step']:.2f}",
                 f"{r['experiment_s']:.2f}",
-                f"{r['real_time_factor']:.1f}",
                 f"{100 * r['fraction_of_1khz_period']:.1f} %",
             ]
             for r in rows
@@ -80,12 +85,15 @@ def main(argv=None):
         [
             "controller",
             "torque µs",
+            "batched µs/run",
             "floor µs",
             "torque/floor",
+            "batched/floor",
             "RK4 step µs",
-            "step/4(u+ABA)",
+            "batched step µs/run",
+            "mj_step µs",
+            "batched step/mj_step",
             "3 s run, s",
-            "real-time ×",
             "of 1 kHz",
         ],
     )
@@ -95,7 +103,7 @@ def main(argv=None):
         "controllers",
         {"repeats": args.repeats, "number": args.number, "rows": rows},
         bars,
-        "Controller evaluation, its Pinocchio floor, and one closed-loop RK4 step",
+        "Controller evaluation (one run, per run of a batch), its Pinocchio floor, one RK4 step",
         reference=(PERIOD_US, "1 kHz control period"),
     )
     return rows

@@ -5,13 +5,19 @@ user outside a checkout can time the controllers with the package alone.
 Everything is timed in the same run, on the paper's experiments, at 16 states
 recorded along each controller's own 3 s run, visited in turn:
 
-* ``torque``: one evaluation u, ż = controller.torque(t, q, q̇, x, ẋ, z);
-* ``floor``: the bare Pinocchio calls that evaluation cannot avoid — for
+* ``torque``: one evaluation u, ż = controller.torque(t, q, q̇, x, ẋ, z) of one run;
+* ``batched torque``: the same law evaluated for a batch of :data:`BATCH`
+  runs at once (:mod:`cartesian_smc.batching`), per run;
+* ``floor``: the bare Pinocchio calls one evaluation cannot avoid — for
   Case 1 the kinematics pass giving J and J̇ and the three regressor
   evaluations of Y_r; for Case 2 and the TBG the Jacobian Ĵ of the estimated
-  robot;
-* ``rk4 step``: one step of the closed loop (four controller evaluations,
-  four measurements and four ABA calls), beside 4 × (torque + ABA);
+  robot (:func:`floor`);
+* ``rk4 step``: one step of the closed loop (four measurements, controller
+  evaluations and ABA calls), for one run and per run of a batch of
+  :data:`BATCH` (:mod:`cartesian_smc.rollouts`);
+* ``mj_step``: MuJoCo's plant-only RK4 step on the same arm
+  (:mod:`cartesian_smc.mjcf`), when MuJoCo is installed and the arm is a chain
+  of revolute joints;
 * ``experiment``: one whole 3 s run at dt = 1 ms, and its real-time factor.
 
 Medians and quartiles come from :func:`cartesian_smc.timing.measure`.
@@ -23,17 +29,18 @@ import numpy as np
 import pinocchio as pin
 
 from .experiments import Scenario, build, run
-from .integrators import rk4_step
-from .simulator import closed_loop, state_plus
+from .rollouts import ideal, law_of
 from .timing import cycling, measure
 
-__all__ = ["CONTROLLERS", "PERIOD_US", "states", "floor", "bench"]
+__all__ = ["CONTROLLERS", "PERIOD_US", "BATCH", "states", "floor", "bench", "mujoco_step"]
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 #: The controllers timed by default: the paper's three (``bench`` takes any, baselines too).
 CONTROLLERS = ("case1", "case2", "tbg")
 #: One control period at 1 kHz (µs).
 PERIOD_US = 1000.0
+#: Runs in the batches timed (per run figures divide by it).
+BATCH = 64
 
 
 def states(result, count: int = 16):
@@ -103,17 +110,51 @@ def floor(controller):
     return lambda q, v: pin.computeFrameJacobian(model, data, q, fid, LWA)
 
 
+def mujoco_step(robot, points, dt, repeats, number):
+    """Timing of MuJoCo's ``mj_step`` (RK4, plant only) on ``robot``'s arm, or None.
+
+    None when MuJoCo is not installed or the arm cannot be written as an MJCF
+    (:func:`cartesian_smc.mjcf.mjcf`).
+    """
+    try:
+        import mujoco
+
+        from .mjcf import mjcf
+
+        model = mujoco.MjModel.from_xml_string(mjcf(robot, dt))
+    except (ImportError, ValueError):
+        return None
+    data = mujoco.MjData(model)
+
+    def step(q, v):
+        data.qpos[:], data.qvel[:] = q, v
+        mujoco.mj_step(model, data)
+
+    return measure("mj_step", cycling(step, [(p[1], p[2]) for p in points]), repeats, number)
+
+
+def _batched(points, rows: int):
+    """The recorded states repeated into a batch of ``rows``: (t, Q, V, X, Xdot, Z)."""
+    picks = [points[i % len(points)] for i in range(rows)]
+    return [np.array([p[k] for p in picks]) for k in range(1, 6)]
+
+
 def bench(controller_name, repeats, number, experiment_repeats, robot: str = "paper"):
     """Timings of one controller on ``robot``'s default scenario; (row dict, list of Timing)."""
     scenario = Scenario(controller_name, robot=robot, name=controller_name)
     plant, controller, _ = built = build(scenario)
     points = states(run(scenario, built))
-    f = closed_loop(plant, controller)
-    plus = state_plus(plant)
     dt = scenario.dt
     label = controller_name if robot == "paper" else f"{controller_name} on {robot}"
 
     torque = measure(f"{label} torque", cycling(controller.torque, points), repeats, number)
+    law = law_of([controller] * BATCH)
+    Q, V, X, Xdot, Z = _batched(points, BATCH)
+    t = points[len(points) // 2][0]
+    batched = measure(
+        f"{label} torque, per run of {BATCH}", lambda: law(t, Q, V, X, Xdot, Z), repeats,
+        max(1, number // BATCH),
+    ).per(BATCH)
     bare = floor(controller)
     floor_t = measure(
         f"{label} floor", cycling(bare, [(p[1], p[2]) for p in points]), repeats, number
@@ -124,28 +165,44 @@ def bench(controller_name, repeats, number, experiment_repeats, robot: str = "pa
         repeats,
         number,
     )
-    step_states = [(p[0], np.concatenate((p[1], p[2], p[5]))) for p in points]
+    step1 = ideal(dt)([plant], [controller], {})[0]
+    step_states = [(p[0], np.concatenate((p[1], p[2], p[5]))[None]) for p in points]
     step = measure(
         f"{label} rk4 step",
-        cycling(lambda t, s: rk4_step(f, t, s, dt, plus), step_states),
+        cycling(lambda t, S: step1(0, t, S), step_states),
         repeats,
         number,
     )
+    stepB = ideal(dt)([plant] * BATCH, [controller] * BATCH, {})[0]
+    S = np.concatenate((Q, V, Z), axis=1)
+    batched_step = measure(
+        f"{label} rk4 step, per run of {BATCH}", lambda: stepB(0, t, S), repeats,
+        max(1, number // BATCH),
+    ).per(BATCH)
+    mj = mujoco_step(plant, points, dt, repeats, number)
     experiment = measure(f"{label} 3 s run", lambda: run(scenario), experiment_repeats, 1)
+    mj_us = mj.median if mj else float("nan")
     row = {
         "controller": label,
         "torque_us": torque.median,
+        "batched_torque_us": batched.median,
         "floor_us": floor_t.median,
         "torque_over_floor": torque.median / floor_t.median,
+        "batched_over_floor": batched.median / floor_t.median,
         "aba_us": aba.median,
         "rk4_step_us": step.median,
-        "four_torque_aba_us": 4 * (torque.median + aba.median),
-        "step_over_four_torque_aba": step.median / (4 * (torque.median + aba.median)),
+        "batched_step_us": batched_step.median,
+        "mj_step_us": mj_us,
+        "step_over_mj_step": step.median / mj_us,
+        "batched_step_over_mj_step": batched_step.median / mj_us,
+        "batched_throughput_over_mj": mj_us / batched_step.median,
         "experiment_s": experiment.median * 1e-6,
         "real_time_factor": scenario.duration / (experiment.median * 1e-6),
         "fraction_of_1khz_period": torque.median / PERIOD_US,
-        "timings": [t.as_dict() for t in (torque, floor_t, aba, step, experiment)],
+        "timings": [
+            t.as_dict()
+            for t in (torque, batched, floor_t, aba, step, batched_step, mj, experiment)
+            if t is not None
+        ],
     }
-    return row, [torque, floor_t, step]
-
-
+    return row, [t for t in (torque, batched, floor_t, step, batched_step, mj) if t is not None]

@@ -47,7 +47,8 @@ from .controllers import (
 from .controllers.gains import positive_scalar
 from .robot import check_parameter_error
 from .robots import GRAVITIES, PAPER_Q0, home_configuration, load_robot
-from .simulator import check_timing, simulate
+from .rollouts import Run
+from .simulator import check_timing, simulate, simulate_many
 from .trajectory import (
     AxisRotation,
     Circle,
@@ -599,6 +600,18 @@ def check_deadline(t_b, dt: float, duration: float) -> None:
         )
 
 
+def _runnable(scenario: Scenario, built) -> Run:
+    """The :class:`~cartesian_smc.rollouts.Run` of a built scenario, recording it resolved."""
+    recorded = replace(
+        scenario,
+        gains={k: tuple(v) if isinstance(v, list) else v for k, v in built.gains.items()},
+        q0=tuple(built.q0.tolist()),
+        v0=tuple(built.v0.tolist()),
+        gravity=built.gravity,
+    )
+    return Run(built[0], built[1], built[2], built.q0, built.v0, recorded.as_dict())
+
+
 def run(scenario: Scenario, built=None):
     """Simulate a scenario; return its :class:`~cartesian_smc.result.Result`.
 
@@ -607,23 +620,47 @@ def run(scenario: Scenario, built=None):
     its gains and q0 resolved, so that :meth:`Scenario.from_dict` of it repeats
     the run exactly.
     """
-    built = built or build(scenario)
-    true, controller, trajectory = built
-    recorded = replace(
-        scenario,
-        gains={k: tuple(v) if isinstance(v, list) else v for k, v in built.gains.items()},
-        q0=tuple(built.q0.tolist()),
-        v0=tuple(built.v0.tolist()),
-        gravity=built.gravity,
-    )
+    r = _runnable(scenario, built or build(scenario))
     return simulate(
-        true,
-        controller,
-        trajectory,
-        built.q0,
-        built.v0,
+        r.plant,
+        r.controller,
+        r.trajectory,
+        r.q0,
+        r.v0,
         dt=scenario.dt,
         duration=scenario.duration,
-        scenario=recorded.as_dict(),
+        scenario=r.scenario,
         conditions=scenario.conditions,
     )
+
+
+def run_batch(scenarios, batch_size: int = 64) -> list:
+    """Simulate many scenarios, the ideal ones batched in lockstep; outcomes in order.
+
+    Each outcome is what :func:`run` would return or raise for that scenario
+    alone: its :class:`~cartesian_smc.result.Result`, or the exception (a
+    :class:`~cartesian_smc.errors.SimulationError` with its partial result, a
+    refused setting, an unreachable path).  Scenarios under realistic
+    conditions run one at a time.  A batch's rows give the numbers of the
+    unbatched runs (``tests/test_rollouts.py``).
+    """
+    scenarios = list(scenarios)
+    outcomes = [None] * len(scenarios)
+    groups = {}
+    for i, scenario in enumerate(scenarios):
+        try:
+            if not scenario.conditions.ideal:
+                outcomes[i] = run(scenario)
+                continue
+            runnable = _runnable(scenario, build(scenario))
+        except Exception as exc:  # noqa: BLE001 - this scenario's outcome, not the batch's
+            outcomes[i] = exc
+            continue
+        groups.setdefault((scenario.dt, scenario.duration), []).append((i, runnable))
+    for (dt, duration), members in groups.items():
+        done = simulate_many(
+            [r for _, r in members], dt=dt, duration=duration, batch_size=batch_size
+        )
+        for (i, _), outcome in zip(members, done, strict=True):
+            outcomes[i] = outcome
+    return outcomes

@@ -38,7 +38,7 @@ from scipy.linalg.lapack import dgecon, dgetrf, dgetrs, dlange
 
 from .errors import SingularJacobianError
 
-__all__ = ["RCOND_MIN", "factor_checked", "lu_solve", "solve_checked"]
+__all__ = ["RCOND_MIN", "RowFactors", "factor_checked", "lu_solve", "solve_checked"]
 
 #: Default smallest accepted reciprocal condition number of a task Jacobian.
 RCOND_MIN = 1e-4
@@ -107,3 +107,76 @@ def solve_checked(A, b, q, rcond_min: float = RCOND_MIN, label: str = "J"):
     See :func:`factor_checked` for the parameters and the error raised.
     """
     return lu_solve(factor_checked(A, q, rcond_min, label), b)
+
+
+try:  # the stacked LAPACK solve behind numpy.linalg.solve, without its 3 µs of checks
+    from numpy.linalg._umath_linalg import solve1 as _stacked_solve
+except ImportError:  # pragma: no cover - another NumPy layout: the same solve, public
+
+    def _stacked_solve(A, b):
+        return np.linalg.solve(A, b[..., None])[..., 0]
+
+
+class RowFactors:
+    """Checked square Jacobians, one per run of a batch, and solves against them.
+
+    The check of each row is the one of :func:`factor_checked`: the sufficient
+    bound |det A| / (n ‖A‖_F^n) ≥ ``rcond_min`` accepts it, and otherwise
+    LAPACK's ``dgecon`` decides (a single matrix goes to :func:`factor_checked`
+    directly).  Rows that fail are reported, not raised, so that one singular
+    run does not stop the others; their solutions are NaN.  Solves go through
+    NumPy's stacked LAPACK solve (``gesv``) for one row as for many, so that a
+    row's numbers do not depend on the batch it is in.
+
+    Parameters
+    ----------
+    A : ndarray, shape (B, n, n) or (n, n)
+        The Jacobians (m/rad), one per row, or one unbatched (a single run, row 0).
+    Q : ndarray, shape (B, nq) or (nq,)
+        The configurations at which they were evaluated (for the error messages).
+    rcond_min : ndarray, shape (B,), or float
+        Smallest accepted reciprocal condition number, per row.
+    label : str, optional
+        Name of the matrix in the error message.
+
+    Attributes
+    ----------
+    failures : dict of int to Exception
+        The rows refused (:class:`SingularJacobianError`) or that could not be
+        checked (a non-finite matrix: the error LAPACK or NumPy raised).
+    """
+
+    def __init__(self, A, Q, rcond_min, label: str = "J"):
+        self.failures = {}
+        if A.ndim == 2:
+            try:
+                factor_checked(A, Q, rcond_min, label)
+            except (SingularJacobianError, ValueError, np.linalg.LinAlgError) as exc:
+                self.failures[0] = exc
+                A = np.eye(A.shape[-1])
+            self._A = A
+            return
+        n = A.shape[-1]
+        det = np.abs(np.linalg.det(A))
+        frobenius = np.sqrt(np.einsum("bij,bij->b", A, A))
+        for b in np.flatnonzero(~(det >= rcond_min * n * frobenius**n)).tolist():
+            try:
+                factor_checked(A[b], Q[b], rcond_min[b], label)  # the bound, then dgecon
+            except (SingularJacobianError, ValueError, np.linalg.LinAlgError) as exc:
+                self.failures[b] = exc
+        if self.failures:
+            A = A.copy()
+            A[list(self.failures)] = np.eye(n)
+        self._A = A
+
+    def solve(self, b):
+        """A⁻¹ b per row, shape (B, n) (or (n,) unbatched); NaN in the rows that failed.
+
+        Parameters
+        ----------
+        b : ndarray, shape (B, n) or (n,)
+        """
+        out = _stacked_solve(self._A, b)
+        if self.failures:
+            out[list(self.failures) if b.ndim == 2 else ...] = np.nan
+        return out

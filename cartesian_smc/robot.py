@@ -641,11 +641,7 @@ class Robot:
 
     def _reference_regressor(self, q, v, v_r, a_r):
         """Unchecked Y_r (see :meth:`reference_regressor`)."""
-        model, data, zero = self.model, self.data, np.zeros(self.n)
-        Y = pin.computeJointTorqueRegressor(model, data, q, zero, a_r)
-        Y_plus = pin.computeJointTorqueRegressor(model, data, q, v + v_r, zero)
-        Y_minus = pin.computeJointTorqueRegressor(model, data, q, v - v_r, zero)
-        return Y + 0.25 * (Y_plus - Y_minus)
+        return reference_regressors([self], q, v, v_r, a_r)
 
     @_checked("q", "v", "v_r", "a_r")
     def reference_regressor(self, q, v, v_r, a_r) -> np.ndarray:
@@ -817,3 +813,36 @@ class Robot:
             rcond_min=self.rcond_min,
             parameter_error=error,
         )
+
+
+def reference_regressors(robots, Q, V, V_r, A_r):
+    """Y_r of :meth:`Robot.reference_regressor` for each row: shape (B, n, p).
+
+    Parameters
+    ----------
+    robots : list of Robot
+        One per row (the same n and p).
+    Q, V, V_r, A_r : ndarray, shape (B, n), or (n,) for a single robot
+        q, q̇, q̇_r, q̈_r per row.
+
+    Returns
+    -------
+    ndarray, shape (B, n, p), or (n, p) for unbatched input
+    """
+    plus, minus = V + V_r, V - V_r
+    zero = np.zeros(robots[0].n)
+    if Q.ndim == 1:
+        model, data = robots[0].model, robots[0].data
+        Y = pin.computeJointTorqueRegressor(model, data, Q, zero, A_r)
+        Y_plus = pin.computeJointTorqueRegressor(model, data, Q, plus, zero)
+        Y_minus = pin.computeJointTorqueRegressor(model, data, Q, minus, zero)
+    else:
+        Y, Y_plus, Y_minus = np.empty((3, len(Q), robots[0].n, robots[0].n_parameters))
+        for b, robot in enumerate(robots):
+            model, data = robot.model, robot.data
+            Y[b] = pin.computeJointTorqueRegressor(model, data, Q[b], zero, A_r[b])
+            Y_plus[b] = pin.computeJointTorqueRegressor(model, data, Q[b], plus[b], zero)
+            Y_minus[b] = pin.computeJointTorqueRegressor(model, data, Q[b], minus[b], zero)
+    # polarization of the Christoffel form: C(q, q̇) q̇_r = ¼[h(q̇ + q̇_r) − h(q̇ − q̇_r)]
+    return Y + 0.25 * (Y_plus - Y_minus)
+

@@ -20,14 +20,12 @@ import math
 import numpy as np
 
 from .conditions import Conditions, Plant
-from .errors import RunInterrupted, SimulationError, SingularJacobianError, format_vector
+from .errors import RunInterrupted, SingularJacobianError
 from .integrators import rk4_step
 from .result import Result
+from .rollouts import MAX_SPEED, Run, batch_group, loop, simulate_batch
 
-__all__ = ["simulate", "closed_loop", "state_plus", "check_timing", "MAX_SPEED", "MAX_STEPS"]
-
-#: Joint speed (rad/s) beyond which a run is declared diverged.
-MAX_SPEED = 1e3
+__all__ = ["simulate", "simulate_many", "closed_loop", "check_timing", "MAX_SPEED", "MAX_STEPS"]
 
 
 #: The most steps a run may take (2000 s at dt = 1 ms): every step is recorded in memory,
@@ -80,7 +78,7 @@ def _initial(plant, q0, v0):
 
 
 def closed_loop(plant, controller):
-    """The right-hand side s' = f(t, s) of the closed loop, for :func:`rk4_step`.
+    """The right-hand side s' = f(t, s) of one closed loop: the batched one with a single row.
 
     Parameters
     ----------
@@ -93,38 +91,20 @@ def closed_loop(plant, controller):
     -------
     callable
         ``f(t, s) -> (sdot, (x, xdot, u))`` with s = (q, v, z), shape (nq + n + n_z,),
-        and sdot = (q̇, q̈, ż) in the tangent space, shape (2n + n_z,).
+        and sdot = (q̇, q̈, ż) in the tangent space, shape (2n + n_z,).  A failure of
+        the controller (a singular Ĵ, say) is raised.
     """
-    n, nq = plant.n, plant.nq
-    measure = plant._position_jacobian
+    failed = {}
+    F = loop([plant], [controller], failed)
 
     def f(t, s):
-        q, v, z = s[:nq], s[nq : nq + n], s[nq + n :]
-        x, J = measure(q)
-        xdot = J.dot(v)  # ndarray.dot: half the cost of @ on these small arrays
-        u, zdot = controller.torque(t, q, v, x, xdot, z)
-        return np.concatenate((v, plant._aba(q, v, u), zdot)), (x, xdot, u)
+        failed.clear()
+        out = F(t, s)
+        if failed:
+            raise failed[0]
+        return out
 
     return f
-
-
-def state_plus(plant):
-    """``plus(s, ds)`` for s = (q, v, z) when q lives on a group (nq ≠ nv), else None."""
-    n, nq = plant.n, plant.nq
-    if nq == n:
-        return None
-
-    def plus(s, ds):
-        return np.concatenate((plant.integrate(s[:nq], ds[:n]), s[nq:] + ds[n:]))
-
-    return plus
-
-
-def _ideal_stepper(plant, controller, dt):
-    """(step, sample) of the paper's continuous closed loop: RK4 over :func:`closed_loop`."""
-    f = closed_loop(plant, controller)
-    plus = state_plus(plant)
-    return (lambda k, t, s: rk4_step(f, t, s, dt, plus)), (lambda k, t, s: f(t, s)[1])
 
 
 def _realistic_stepper(robot, controller, conditions: Conditions, dt):
@@ -258,75 +238,89 @@ def simulate(
     if not max_speed > 0:  # NaN included
         raise ValueError(f"max_speed must be > 0 rad/s, got {max_speed!r}")
     q0, v0 = _initial(plant, q0, v0)
-    n, nq = plant.n, plant.nq
-    x0, J0 = plant._position_jacobian(q0)
-    z0 = np.asarray(controller.initial_state(q0, v0, x0, J0 @ v0), dtype=float)
     conditions = conditions or Conditions()
-    if conditions.ideal:
-        step, sample = _ideal_stepper(plant, controller, dt)
-    else:
-        step, sample = _realistic_stepper(plant, controller, conditions, dt)
+    stepper = None if conditions.ideal else _realistic(plant, conditions, dt)
+    run = Run(plant, controller, trajectory, q0, v0, scenario)
+    try:
+        (outcome,) = simulate_batch([run], dt=dt, steps=steps, max_speed=max_speed,
+                                    stepper=stepper)
+    except RunInterrupted as exc:
+        raise RunInterrupted(exc.t, exc.result[0]) from None
+    if isinstance(outcome, Exception):
+        raise outcome
+    return outcome
 
-    record = {key: [] for key in ("t", "s", "x", "xdot", "u")}
 
-    m = len(x0)
+def _realistic(robot, conditions, dt):
+    """The realistic stepper as a batch stepper of one row (:func:`simulate_batch`)."""
 
-    def stacked(values, width):
-        return np.array(values, dtype=float).reshape(len(values), width)
+    def stepper(plants, controllers, failed):
+        step1, sample1 = _realistic_stepper(robot, controllers[0], conditions, dt)
 
-    def result(status="complete", message=""):
-        s = stacked(record["s"], nq + n + len(z0))
-        desired = [trajectory(t)[:2] for t in record["t"]]
-        return Result(
-            t=record["t"],
-            q=s[:, :nq],
-            v=s[:, nq : nq + n],
-            z=s[:, nq + n :],
-            x=stacked(record["x"], m),
-            xdot=stacked(record["xdot"], m),
-            u=stacked(record["u"], n),
-            x_d=stacked([d[0] for d in desired], m),
-            xdot_d=stacked([d[1] for d in desired], m),
-            controller=controller.name,
-            robot=plant.name,
-            robot_fingerprint=plant.fingerprint,
-            status=status,
-            message=message,
-            scenario=dict(scenario or {}),
-            state_labels=list(controller.state_labels),
-            effort_limit=plant.effort_limit.tolist(),
-            coordinates=[list(c) for c in plant.task.coordinates],
-            reference=plant.task.reference.tolist() if plant.task.kind == "pose" else [],
-        )
+        def guarded(function, k, t, S):
+            try:
+                return function(k, t, S[0])
+            except SingularJacobianError as exc:
+                failed[0] = exc
+                return None
 
-    s = np.concatenate((q0, v0, z0))
-    t = 0.0
-    for k in range(steps + 1):
-        t = k * dt
+        def step(k, t, S):
+            out = guarded(step1, k, t, S)
+            if out is None:
+                nan = np.full((1, robot.m), np.nan)
+                return np.full(S.shape, np.nan), (nan, nan, np.full((1, robot.n), np.nan))
+            s_next, (x, xdot, u) = out
+            return s_next[None], (x[None], xdot[None], u[None])
+
+        def sample(k, t, S):
+            out = guarded(sample1, k, t, S)
+            if out is None:
+                nan = np.full((1, robot.m), np.nan)
+                return nan, nan, np.full((1, robot.n), np.nan)
+            return tuple(o[None] for o in out)
+
+        return step, sample
+
+    return stepper
+
+
+def simulate_many(runs, *, dt, duration, max_speed: float = MAX_SPEED, batch_size: int = 64):
+    """Simulate many ideal closed loops, batched in lockstep where they can share a batch.
+
+    Parameters
+    ----------
+    runs : list of Run
+        (plant, controller, trajectory, q0, v0, scenario) per run.
+    dt, duration : float
+        Step and length (s), common to the runs.
+    max_speed : float, optional
+        Joint speed (rad/s) beyond which a run is declared diverged.
+    batch_size : int, optional
+        Most runs advanced together.
+
+    Returns
+    -------
+    list
+        Per run, in order: its :class:`Result`, the :class:`SimulationError` that
+        stopped it (with its partial ``.result``), or the exception that refused it.
+        Each run's numbers are those :func:`simulate` gives it alone.
+    """
+    steps = check_timing(dt, duration)
+    outcomes = [None] * len(runs)
+    groups = {}
+    for i, r in enumerate(runs):
         try:
-            if k < steps:
-                s_next, (x, xdot, u) = step(k, t, s)
-            else:
-                x, xdot, u = sample(k, t, s)
-        except SingularJacobianError as exc:
-            message = f"simulation stopped at t = {t:.6g} s: {exc}"
-            raise SimulationError(message, t, s, result("stopped", message)) from exc
-        except KeyboardInterrupt:
-            raise RunInterrupted(
-                t, result("stopped", f"interrupted at t = {t:.6g} s (Ctrl-C or SIGTERM)")
-            ) from None
-        for key, value in (("t", t), ("s", s), ("x", x), ("xdot", xdot), ("u", u)):
-            record[key].append(value)
-        if k == steps:
-            break
-        speed = np.abs(s_next[nq : nq + n]).max()
-        if not (np.all(np.isfinite(s_next)) and speed <= max_speed):
-            t_bad = t + dt
-            message = (
-                f"simulation diverged at t = {t_bad:.6g} s: state s = (q, v, z) = "
-                f"{format_vector(s_next[: nq + n])} ... (joint speed {speed:.3g} rad/s, limit "
-                f"{max_speed:g}); the result up to t = {t:.6g} s is kept"
-            )
-            raise SimulationError(message, t_bad, s_next, result("stopped", message))
-        s = s_next
-    return result()
+            q0, v0 = _initial(r.plant, r.q0, r.v0)
+        except ValueError as exc:
+            outcomes[i] = exc
+            continue
+        groups.setdefault(batch_group(r.plant, r.controller), []).append(
+            (i, r._replace(q0=q0, v0=v0))
+        )
+    for members in groups.values():
+        for start in range(0, len(members), batch_size):
+            chunk = members[start : start + batch_size]
+            done = simulate_batch([r for _, r in chunk], dt=dt, steps=steps, max_speed=max_speed)
+            for (i, _), outcome in zip(chunk, done, strict=True):
+                outcomes[i] = outcome
+    return outcomes

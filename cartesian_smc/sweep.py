@@ -79,7 +79,7 @@ from .errors import (
     SweepStoppedError,
     WorkspaceError,
 )
-from .experiments import _GAIN_NAMES, ALL_CONTROLLERS, Scenario, run
+from .experiments import _GAIN_NAMES, ALL_CONTROLLERS, Scenario, run_batch
 from .files import write_text
 from .processes import worker_pool
 
@@ -341,23 +341,36 @@ def concatenate(*sweeps) -> list:
 
 def run_point(point: Point) -> dict:
     """Simulate one point; its row (a failed run is a row with its status and reason)."""
-    row = {"index": point.index, "point_id": point.point_id, "name": point.scenario.name}
-    row["controller"] = point.controller
-    row.update(seed=point.seed, **point.values)
-    row.update({k: math.nan for k in _METRICS}, status="complete", reason="")
-    row.update(chatters=False, meets_claim=False)
-    try:
-        row.update(_outcome(point.controller, run(point.scenario)))
-    except SimulationError as exc:
-        singular = isinstance(exc.__cause__, SingularJacobianError)
-        row.update(status="singular" if singular else "diverged", reason=str(exc))
-    except WorkspaceError as exc:
-        row.update(status="unreachable", reason=str(exc))
-    except ValueError as exc:  # a setting refused when the run is built, e.g. a gain ≤ 0
-        row.update(status="invalid", reason=str(exc))
-    except Exception as exc:  # noqa: BLE001 - one point's failure must not stop the sweep
-        row.update(status="error", reason=f"{type(exc).__name__}: {exc}")
-    return row
+    return run_points([point])[0]
+
+
+def run_points(points) -> list:
+    """Simulate points together, batched in lockstep (:func:`~.experiments.run_batch`); rows.
+
+    A point's row is the same whichever points it runs with.
+    """
+    rows = []
+    for point, outcome in zip(points, run_batch([p.scenario for p in points]), strict=True):
+        row = {"index": point.index, "point_id": point.point_id, "name": point.scenario.name}
+        row["controller"] = point.controller
+        row.update(seed=point.seed, **point.values)
+        row.update({k: math.nan for k in _METRICS}, status="complete", reason="")
+        row.update(chatters=False, meets_claim=False)
+        try:
+            if isinstance(outcome, BaseException):
+                raise outcome
+            row.update(_outcome(point.controller, outcome))
+        except SimulationError as exc:
+            singular = isinstance(exc.__cause__, SingularJacobianError)
+            row.update(status="singular" if singular else "diverged", reason=str(exc))
+        except WorkspaceError as exc:
+            row.update(status="unreachable", reason=str(exc))
+        except ValueError as exc:  # a setting refused when the run is built, e.g. a gain ≤ 0
+            row.update(status="invalid", reason=str(exc))
+        except Exception as exc:  # noqa: BLE001 - one point's failure must not stop the sweep
+            row.update(status="error", reason=f"{type(exc).__name__}: {exc}")
+        rows.append(row)
+    return rows
 
 
 def _outcome(controller: str, result) -> dict:
@@ -389,16 +402,39 @@ def _outcome(controller: str, result) -> dict:
 
 
 # ------------------------------------------------------------------- execution
+#: Most points simulated together in one batch (one task of a worker).
+BATCH_SIZE = 64
+
+
+def chunks(points, workers: int, batch_size: int = BATCH_SIZE) -> list:
+    """The points cut into batches: alike points together, at least two batches per worker.
+
+    Points are ordered by what lets them share a lockstep batch (controller,
+    robot, task, step and length), then cut into batches of at most
+    ``batch_size`` so that every worker gets work and the progress moves.
+    """
+    if not points:
+        return []
+    alike = sorted(
+        points,
+        key=lambda p: (p.controller, p.scenario.robot, p.scenario.task, p.scenario.dt,
+                       p.scenario.duration, p.index),
+    )
+    size = max(1, min(batch_size, math.ceil(len(alike) / (2 * max(1, workers)))))
+    return [alike[i : i + size] for i in range(0, len(alike), size)]
+
+
 def _local(points, workers):
+    batches = chunks(points, workers)
     if workers <= 1:
-        for point in points:
-            yield run_point(point)
+        for batch in batches:
+            yield from run_points(batch)
         return
     with worker_pool(workers) as pool:
-        futures = [pool.submit(run_point, p) for p in points]
+        futures = [pool.submit(run_points, b) for b in batches]
         try:
             for future in as_completed(futures):
-                yield future.result()
+                yield from future.result()
         except BrokenProcessPool as exc:
             raise SweepStoppedError(f"a local worker process died ({exc})") from None
 
@@ -461,9 +497,10 @@ def _dask(points, scheduler):
 
     client = _connect(check_scheduler(scheduler))
     try:
-        futures = client.map(run_point, points, pure=False)
+        threads = max(1, sum(client.nthreads().values()))  # the cluster's workers
+        futures = client.map(run_points, chunks(points, threads), pure=False)
         for future in dask_completed(futures):
-            yield future.result()
+            yield from future.result()
     except (OSError, MemoryError, CancelledError) as exc:
         raise SweepStoppedError(
             f"the Dask scheduler at {scheduler!r} failed ({type(exc).__name__}: {exc})"

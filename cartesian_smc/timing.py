@@ -14,7 +14,7 @@ import os
 import platform
 import statistics
 import timeit
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 __all__ = ["Timing", "measure", "cycling", "format_table", "machine_info", "write_results"]
 
@@ -42,6 +42,10 @@ class Timing:
 
     def as_dict(self) -> dict:
         return dict(self.__dict__)
+
+    def per(self, count: int) -> Timing:
+        """The same timing per one of ``count`` items done by each call (a batch's runs)."""
+        return replace(self, median=self.median / count, q1=self.q1 / count, q3=self.q3 / count)
 
 
 def measure(name: str, fn, repeats: int = 50, number: int = 200) -> Timing:

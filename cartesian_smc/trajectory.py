@@ -15,6 +15,7 @@ import math
 import numpy as np
 import pinocchio as pin
 
+from .batching import ExactRepr, key
 from .errors import ModelError, SingularJacobianError, WorkspaceError, format_vector
 from .linalg import factor_checked, lu_solve
 from .tasks import MAX_ROTATION_ANGLE, check_rotation, hlog3
@@ -64,7 +65,7 @@ def plane_basis(normal) -> tuple:
     return e1, np.cross(n, e1)
 
 
-class Circle:
+class Circle(ExactRepr):
     """Circle x_d = c + r (cos φ e₁ + sin φ e₂), φ = φ₀ + 2π t / T.
 
     Parameters
@@ -152,7 +153,7 @@ def minimum_jerk(tau: float):
     )
 
 
-class Line:
+class Line(ExactRepr):
     """Point to point: x_d = a + s(t / T) (b − a), s the minimum-jerk quintic; then held at b.
 
     Parameters
@@ -183,7 +184,7 @@ class Line:
         return f"Line(start={self.start.tolist()}, end={self.end.tolist()}, T={self.duration})"
 
 
-class FigureEight:
+class FigureEight(ExactRepr):
     """Lemniscate of Gerono: x_d = c + a (sin φ e₁ + ½ sin 2φ e₂), φ = 2π t / T.
 
     Parameters
@@ -206,6 +207,7 @@ class FigureEight:
         if not (self.size > 0 and self.period > 0):
             raise ValueError(f"figure-eight size and period must be > 0, got {size!r}, {period!r}")
         self.m = len(self.center)
+        self.normal = np.array(normal, dtype=float)
         self._e = plane_basis(normal) if self.m == 3 else (np.eye(2)[0], np.eye(2)[1])
         self._omega = 2.0 * math.pi / self.period
 
@@ -221,7 +223,11 @@ class FigureEight:
         )
 
     def __repr__(self) -> str:
-        return f"FigureEight(center={self.center.tolist()}, size={self.size}, T={self.period})"
+        normal = f", normal={self.normal.tolist()}" if self.m == 3 else ""
+        return (
+            f"FigureEight(center={self.center.tolist()}, size={self.size}, "
+            f"T={self.period}{normal})"
+        )
 
 
 # ------------------------------------------------------------------ orientations
@@ -234,6 +240,10 @@ class ConstantOrientation:
 
     def __call__(self, t: float):
         return self.R, self._zero, self._zero
+
+    def batch_key(self):
+        """Equal keys, equal values (:func:`cartesian_smc.batching.key`)."""
+        return ("ConstantOrientation", self.R.tobytes())
 
 
 class Slerp:
@@ -260,6 +270,10 @@ class Slerp:
             (dds / self.duration**2) * self._u,
         )
 
+    def batch_key(self):
+        """Equal keys, equal values (:func:`cartesian_smc.batching.key`)."""
+        return ("Slerp", self.R0.tobytes(), self.R1.tobytes(), self.duration)
+
 
 class AxisRotation:
     """R_d(t) = R₀ exp(θ(t) a), θ = A sin(2π t / T): an oscillation about the frame's axis a."""
@@ -283,6 +297,11 @@ class AxisRotation:
             (A * w * math.cos(w * t)) * self.axis,
             (-A * w * w * math.sin(w * t)) * self.axis,
         )
+
+    def batch_key(self):
+        """Equal keys, equal values (:func:`cartesian_smc.batching.key`)."""
+        return ("AxisRotation", self.R0.tobytes(), self.axis.tobytes(), self.amplitude,
+                self.period)
 
 
 class PoseTrajectory:
@@ -328,12 +347,17 @@ class PoseTrajectory:
             np.concatenate((ddp, hlog3(R_e, phi, w) @ w + J @ w_dot)),
         )
 
+    def batch_key(self):
+        """Equal keys, equal values (:func:`cartesian_smc.batching.key`)."""
+        return ("PoseTrajectory", key(self.position), key(self.orientation),
+                self.reference.tobytes())
+
 
 #: The paper's circle (radius 0.1 m about (0.55, 0) m), one revolution in 3 s.
 PAPER_CIRCLE = Circle()
 
 
-class SetPoint:
+class SetPoint(ExactRepr):
     """A constant target x_d (regulation), with zero derivatives.
 
     Parameters

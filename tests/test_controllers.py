@@ -69,8 +69,8 @@ def test_case2_S_e_is_zero_at_t0():
         q, v = np.array([-0.5, 0.9]), np.array([0.3, -0.1])
         x, xdot = _measure(true, q, v)
         z0 = controller.initial_state(q, v, x, xdot)
-        S_x, S_d, S_e, *_ = controller.surfaces(0.0, x, xdot, z0)
-        assert np.all(S_e == 0.0) and np.any(S_x != 0.0)
+        S_e = controller.sliding_surface(0.0, x, xdot, z0)
+        assert np.all(S_e == 0.0) and np.any(z0[2:] != 0.0)  # S_x(t₀) = z0[m:] ≠ 0
 
 
 @pytest.mark.parametrize("Gamma, bound", [(1e-9, 1e-6), (0.01, 5e-3)])

@@ -37,7 +37,7 @@ def test_the_sign_does_not_reach_S_e_dot_relative_degree_two(reading):
         a, (x, xdot, _) = closed_loop(plant, controller)(r.t[k], s)
         b, _ = closed_loop(plant, flipped)(r.t[k], s)
         np.testing.assert_array_equal(a[n : 2 * n], b[n : 2 * n])  # the same q̈ ...
-        S_e = controller.surfaces(r.t[k], x, xdot, r.z[k])[2]
+        S_e = controller.sliding_surface(r.t[k], x, xdot, r.z[k])
         assert np.any(S_e != 0)
         np.testing.assert_array_equal(a[2 * n : 2 * n + m], -b[2 * n : 2 * n + m])  # ... σ̇ not
     # Ṡ_e by central differences along a run equals the one computed from q̈ alone (a run

@@ -18,7 +18,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..linalg import factor_checked, lu_solve
+from ..batching import Shared, single, stack
+from ..linalg import RowFactors
+from ..robot import reference_regressors
+from ..tasks import TaskRows
 from .gains import diagonal_gain
 
 __all__ = ["AdaptiveCartesian"]
@@ -52,26 +55,59 @@ class AdaptiveCartesian:
         self._minus_Gamma = -self.Gamma
         self.n_state = model.n_parameters
         self.state_labels = [f"theta_hat[{i}]" for i in range(self.n_state)]
+        self._law = _AdaptiveLaw([self])
 
     def initial_state(self, q, v, x, xdot) -> np.ndarray:
         """Θ̂(0): the model's dynamic parameters, shape (p,)."""
         return self.model.theta
 
     def reference(self, t, q, v, x, xdot):
-        """Nominal reference (q̇_r, q̈_r) of eq. (7) and its derivative, and J, J̇."""
-        x_d, xdot_d, xddot_d = self.trajectory(t)
-        X_r = xdot_d - self.alpha * (x - x_d)
-        X_r_dot = xddot_d - self.alpha * (xdot - xdot_d)
-        J, J_dot = self.model._kinematics(q, v)
-        lu = factor_checked(J, q, self.model.rcond_min)
-        v_r = lu_solve(lu, X_r)  # (7)
-        a_r = lu_solve(lu, X_r_dot - J_dot.dot(v_r))
+        """Nominal reference (q̇_r, q̈_r) of eq. (7) and its derivative, each of shape (n,)."""
+        v_r, a_r, failures = self._law.reference(t, q, v, x, xdot)
+        if failures:
+            raise failures[0]
         return v_r, a_r
 
     def torque(self, t, q, v, x, xdot, z):
-        """u of eq. (9) and Θ̂̇ of eq. (10)."""
-        v_r, a_r = self.reference(t, q, v, x, xdot)
-        S_r = v - v_r  # (4)
-        Y_r = self.model._reference_regressor(q, v, v_r, a_r)
-        u = Y_r.dot(z) - self.K_d * S_r  # (9)
-        return u, self._minus_Gamma * S_r.dot(Y_r)  # (10)
+        """u of eq. (9) and Θ̂̇ of eq. (10), from the batched law with one row."""
+        return single(self._law, t, q, v, x, xdot, z)
+
+    @staticmethod
+    def batch(controllers):
+        """The batched law of several controllers of this class (see :mod:`..batching`)."""
+        return _AdaptiveLaw(controllers)
+
+
+class _AdaptiveLaw:
+    """Eqs. (4), (7)–(10) for B controllers at once (rows may differ in gains and Θ̂(0))."""
+
+    def __init__(self, controllers):
+        models = [c.model for c in controllers]
+        self._reference = Shared([c.trajectory for c in controllers])
+        self._alpha = stack(controllers, "alpha")
+        self._K_d = stack(controllers, "K_d")
+        self._minus_Gamma = stack(controllers, "_minus_Gamma")
+        self._rcond_min = stack(models, "rcond_min")
+        self._models = models
+        self._kinematics = models[0]._kinematics
+        self._tasks = TaskRows([m.task for m in models])
+
+    def reference(self, t, Q, V, X, Xdot):
+        """(q̇_r, q̈_r, failures): the nominal reference of eq. (7) and its derivative."""
+        x_d, xdot_d, xddot_d = self._reference(t)
+        X_r = xdot_d - self._alpha * (X - x_d)  # Ẋ_r1
+        X_r_dot = xddot_d - self._alpha * (Xdot - xdot_d)  # Ẍ_r1
+        J, J_dot, failed = (
+            (*self._kinematics(Q, V), {}) if Q.ndim == 1 else self._tasks.kinematics(Q, V)
+        )
+        factors = RowFactors(J, Q, self._rcond_min)
+        v_r = factors.solve(X_r)  # (7)
+        a_r = factors.solve(X_r_dot - np.matvec(J_dot, v_r))  # time derivative of (7)
+        return v_r, a_r, {**factors.failures, **failed}
+
+    def __call__(self, t, Q, V, X, Xdot, Z):
+        v_r, a_r, failures = self.reference(t, Q, V, X, Xdot)
+        S_r = V - v_r  # (4)
+        Y_r = reference_regressors(self._models, Q, V, v_r, a_r)
+        U = np.matvec(Y_r, Z) - self._K_d * S_r  # (9)
+        return U, self._minus_Gamma * np.vecmat(S_r, Y_r), failures  # (10)

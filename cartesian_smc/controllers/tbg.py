@@ -22,12 +22,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..batching import ExactRepr
 from .gains import diagonal_gain, positive_scalar
 
 __all__ = ["ConstantGain", "TimeBaseGenerator"]
 
 
-class ConstantGain:
+class ConstantGain(ExactRepr):
     """α₂(t) = α, a constant positive diagonal gain.
 
     Parameters
@@ -48,7 +49,7 @@ class ConstantGain:
         return f"ConstantGain({self.alpha.tolist()})"
 
 
-class TimeBaseGenerator:
+class TimeBaseGenerator(ExactRepr):
     """α₂(t) shaped by a time base generator, eq. (32).
 
     Parameters
@@ -106,3 +107,4 @@ class TimeBaseGenerator:
             f"TimeBaseGenerator(t_b={self.t_b}, alpha_floor={self.alpha_floor.tolist()}, "
             f"alpha0={self.alpha0}, delta={self.delta}, after={self.after!r})"
         )
+
