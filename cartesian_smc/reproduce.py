@@ -26,10 +26,11 @@ sign function) and tabulates the verdicts.
 
 from __future__ import annotations
 
+import math
 import time
 from pathlib import Path
 
-from .experiments import PAPER_GAINS, build, paper_experiments, run
+from .experiments import PAPER_GAINS, build, paper_experiments, run_batch
 from .files import output_folder, write_text
 from .metrics import BAND, CHATTERING_FRACTION, strict_json, summarize
 from .processes import worker_pool
@@ -98,8 +99,22 @@ def _parallel_map(fn, items, workers: int) -> list:
 
 
 def run_many(scenarios, workers: int = 2):
-    """Run scenarios, in parallel processes when ``workers > 1``; results in order."""
-    return _parallel_map(run, scenarios, workers)
+    """Run scenarios batched in lockstep, split over ``workers`` processes; results in order.
+
+    Alike scenarios (same controller) share a batch; a run that fails raises its error.
+    """
+    scenarios = list(scenarios)
+    order = sorted(range(len(scenarios)), key=lambda i: scenarios[i].controller)
+    size = math.ceil(len(order) / max(1, min(workers, len(order))))
+    parts = [order[k : k + size] for k in range(0, len(order), size)]
+    done = _parallel_map(run_batch, [[scenarios[i] for i in part] for part in parts], workers)
+    results = [None] * len(scenarios)
+    for part, outcomes in zip(parts, done, strict=True):
+        for i, outcome in zip(part, outcomes, strict=True):
+            if isinstance(outcome, Exception):
+                raise outcome
+            results[i] = outcome
+    return results
 
 
 def _scenarios(reading: str, changes=None) -> dict:

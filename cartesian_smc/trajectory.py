@@ -472,6 +472,38 @@ def check_workspace(
         A trajectory whose dimension differs from the robot's task.
     """
     q = np.array(q0, dtype=float)
+    memo = _workspace_key(robot, trajectory, duration, q, samples, tol, max_iter)
+    if memo is not None and memo in _CHECKED:
+        return
+    _check_workspace(robot, trajectory, duration, q, samples, tol, max_iter)
+    if memo is not None:
+        if len(_CHECKED) >= _CHECKED_MAX:
+            _CHECKED.clear()
+        _CHECKED.add(memo)
+
+
+#: Paths already followed without fault in this process (a sweep checks one path per point).
+_CHECKED: set = set()
+_CHECKED_MAX = 1024
+
+
+def _workspace_key(robot, trajectory, duration, q0, samples, tol, max_iter):
+    """What the check depends on, exactly, or None when the trajectory has no exact key."""
+    path = key(trajectory)
+    if isinstance(path, int):  # an identity: nothing to share
+        return None
+    model = robot.model
+    arm = [model.joints[j].shortname() for j in range(1, model.njoints)]
+    arm += [model.jointPlacements[j].homogeneous.tobytes() for j in range(1, model.njoints)]
+    arm += [model.frames[robot.frame_id].placement.homogeneous.tobytes()]
+    arm += [robot.task.kind, robot.task.axes.tobytes(), robot.rcond_min]
+    if robot.task.kind == "pose":
+        arm.append(robot.task.reference.tobytes())
+    return (tuple(arm), path, float(duration), q0.tobytes(), samples, tol, max_iter)
+
+
+def _check_workspace(robot, trajectory, duration, q, samples, tol, max_iter):
+    """The check of :func:`check_workspace`, from q (a copy)."""
     x_d = trajectory(0.0)[0]
     if x_d.shape != (robot.m,):
         raise ModelError(f"trajectory has dimension {x_d.shape}, the robot's task {robot.m}")

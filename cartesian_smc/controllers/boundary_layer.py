@@ -21,9 +21,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..linalg import factor_checked, lu_solve
+from ..batching import single, stack
+from ..linalg import RowFactors
+from ..robot import reference_regressors
 from .gains import diagonal_gain, positive_scalar
-from .stateless import Stateless
+from .stateless import EstimateRows, Stateless
 
 __all__ = ["BoundaryLayerSMC"]
 
@@ -59,16 +61,39 @@ class BoundaryLayerSMC(Stateless):
         self.eta = positive_scalar("eta", eta)
         self.phi = positive_scalar("phi", phi)
         self._theta = estimate.theta  # Θ̂, fixed: this controller does not adapt
+        self._law = self.batch([self])
 
     def torque(self, t, q, v, x, xdot, z):
-        """u of (B3) and no state derivative."""
-        est = self.estimate
-        x_d, xdot_d, xddot_d = self.trajectory(t)
-        J_hat, J_hat_dot = est._kinematics(q, v)
-        lu = factor_checked(J_hat, q, est.rcond_min, "Ĵ")
-        v_r = lu_solve(lu, xdot_d - self.lam * (x - x_d))  # (B1)
-        a_r = lu_solve(lu, xddot_d - self.lam * (xdot - xdot_d) - J_hat_dot.dot(v_r))
-        s = v - v_r  # (B2)
-        model = est._reference_regressor(q, v, v_r, a_r).dot(self._theta)
-        k = self.eta + self.beta * np.abs(model)  # (B4)
-        return model - self.K_D * s - k * np.clip(s / self.phi, -1.0, 1.0), self._zero  # (B3)
+        """u of (B3) and no state derivative, from the batched law with one row."""
+        return single(self._law, t, q, v, x, xdot, z)
+
+    @staticmethod
+    def batch(controllers):
+        """The batched law of several controllers of this class (see :mod:`..batching`)."""
+        return _BoundaryLayerLaw(controllers)
+
+
+class _BoundaryLayerLaw:
+    """(B1)–(B4) for B controllers at once."""
+
+    def __init__(self, controllers):
+        self._rows = EstimateRows(controllers)
+        self._lam, self._K_D = stack(controllers, "lam"), stack(controllers, "K_D")
+        self._theta = stack(controllers, "_theta")
+        beta, eta, phi = (stack(controllers, k) for k in ("beta", "eta", "phi"))
+        self._beta, self._eta, self._phi = (
+            (c if len(controllers) == 1 else c[:, None]) for c in (beta, eta, phi)
+        )
+
+    def __call__(self, t, Q, V, X, Xdot, Z):
+        rows = self._rows
+        x_d, xdot_d, xddot_d = rows.reference(t)
+        J_hat, J_hat_dot, failed = rows.kinematics(Q, V)
+        factors = RowFactors(J_hat, Q, rows.rcond_min, "Ĵ")
+        v_r = factors.solve(xdot_d - self._lam * (X - x_d))  # (B1)
+        a_r = factors.solve(xddot_d - self._lam * (Xdot - xdot_d) - np.matvec(J_hat_dot, v_r))
+        s = V - v_r  # (B2)
+        model = np.matvec(reference_regressors(rows.robots, Q, V, v_r, a_r), self._theta)
+        k = self._eta + self._beta * np.abs(model)  # (B4)
+        U = model - self._K_D * s - k * np.clip(s / self._phi, -1.0, 1.0)  # (B3)
+        return U, rows.no_state(), {**factors.failures, **failed}

@@ -19,8 +19,11 @@ with the exact model the closed loop is Δẍ + K_v Δẋ + K_p Δx = 0.  No sta
 
 from __future__ import annotations
 
-from ..linalg import solve_checked
-from .stateless import TaskPD
+import numpy as np
+
+from ..batching import stack
+from ..linalg import RowFactors
+from .stateless import EstimateRows, TaskPD
 
 __all__ = ["OperationalSpace"]
 
@@ -42,11 +45,25 @@ class OperationalSpace(TaskPD):
 
     name = "osc"
 
-    def torque(self, t, q, v, x, xdot, z):
-        """u of (O3), in its square form, and no state derivative."""
-        est = self.estimate
-        x_d, xdot_d, xddot_d = self.trajectory(t)
-        a_task = xddot_d - self.K_v * (xdot - xdot_d) - self.K_p * (x - x_d)  # (O2)
-        J_hat, J_hat_dot = est._kinematics(q, v)
-        a = solve_checked(J_hat, a_task - J_hat_dot.dot(v), q, est.rcond_min, "Ĵ")
-        return est._rnea(q, v, a), self._zero  # (O1), (O3): Ĥ a + Ĉ q̇ + ĝ
+    @staticmethod
+    def batch(controllers):
+        """The batched law of several controllers of this class (see :mod:`..batching`)."""
+        return _OperationalLaw(controllers)
+
+
+class _OperationalLaw:
+    """(O1)–(O3) for B controllers at once."""
+
+    def __init__(self, controllers):
+        self._rows = EstimateRows(controllers)
+        self._K_p, self._K_v = stack(controllers, "K_p"), stack(controllers, "K_v")
+
+    def __call__(self, t, Q, V, X, Xdot, Z):
+        rows = self._rows
+        x_d, xdot_d, xddot_d = rows.reference(t)
+        a_task = xddot_d - self._K_v * (Xdot - xdot_d) - self._K_p * (X - x_d)  # (O2)
+        J_hat, J_hat_dot, failed = rows.kinematics(Q, V)
+        factors = RowFactors(J_hat, Q, rows.rcond_min, "Ĵ")
+        A = factors.solve(a_task - np.matvec(J_hat_dot, V))
+        U = rows.each("_rnea", Q, V, A)  # (O1), (O3): Ĥ a + Ĉ q̇ + ĝ
+        return U, rows.no_state(), {**factors.failures, **failed}

@@ -1,12 +1,14 @@
-"""What the controllers without internal state share: no state, and task PD gains."""
+"""What the controllers without internal state share: no state, task PD gains, the estimate."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from ..batching import Shared, single, stack
+from ..tasks import TaskRows
 from .gains import diagonal_gain
 
-__all__ = ["Stateless", "TaskPD"]
+__all__ = ["Stateless", "TaskPD", "EstimateRows"]
 
 
 class Stateless:
@@ -38,3 +40,48 @@ class TaskPD(Stateless):
         self.estimate, self.trajectory = estimate, trajectory
         self.K_p = diagonal_gain("K_p", K_p, estimate.m)
         self.K_v = diagonal_gain("K_v", K_v, estimate.m)
+        self._law = self.batch([self])
+
+    def torque(self, t, q, v, x, xdot, z):
+        """u and ż = () from the batched law with one row."""
+        return single(self._law, t, q, v, x, xdot, z)
+
+
+class EstimateRows:
+    """What a batched law reads of its rows' estimated robots, one run unbatched.
+
+    Parameters
+    ----------
+    controllers : list
+        One per row, each with ``estimate`` and ``trajectory``.
+    """
+
+    def __init__(self, controllers):
+        self.robots = [c.estimate for c in controllers]
+        self.reference = Shared([c.trajectory for c in controllers])
+        self.rcond_min = stack(self.robots, "rcond_min")
+        self._first = self.robots[0]
+        self._tasks = TaskRows([r.task for r in self.robots])
+        self._zero = np.zeros((0,) if len(controllers) == 1 else (len(controllers), 0))
+
+    def jacobian(self, Q):
+        """(Ĵ, failures) at Q."""
+        return (self._first._jacobian(Q), {}) if Q.ndim == 1 else self._tasks.jacobian(Q)
+
+    def kinematics(self, Q, V):
+        """(Ĵ, J̇̂, failures) at (Q, V)."""
+        if Q.ndim == 1:
+            return (*self._first._kinematics(Q, V), {})
+        return self._tasks.kinematics(Q, V)
+
+    def each(self, method: str, *arrays):
+        """``getattr(robot, method)(*row)`` per row (ĝ, RNEA): shape (B, ...), or one unbatched."""
+        if arrays[0].ndim == 1:
+            return getattr(self._first, method)(*arrays)
+        return np.array(
+            [getattr(r, method)(*(a[b] for a in arrays)) for b, r in enumerate(self.robots)]
+        )
+
+    def no_state(self):
+        """ż of a stateless controller: shape (B, 0), or (0,) unbatched."""
+        return self._zero

@@ -12,7 +12,10 @@ It knows the estimated robot only (Ĵ, ĝ).  No state.
 
 from __future__ import annotations
 
-from .stateless import TaskPD
+import numpy as np
+
+from ..batching import stack
+from .stateless import EstimateRows, TaskPD
 
 __all__ = ["TransposePD"]
 
@@ -34,9 +37,22 @@ class TransposePD(TaskPD):
 
     name = "jt_pd"
 
-    def torque(self, t, q, v, x, xdot, z):
-        """u = −Ĵᵀ(K_p Δx + K_v Δẋ) + ĝ."""
-        est = self.estimate
-        x_d, xdot_d, _ = self.trajectory(t)
-        force = self.K_p * (x - x_d) + self.K_v * (xdot - xdot_d)
-        return est._gravity(q) - est._jacobian(q).T.dot(force), self._zero
+    @staticmethod
+    def batch(controllers):
+        """The batched law of several controllers of this class (see :mod:`..batching`)."""
+        return _TransposeLaw(controllers)
+
+
+class _TransposeLaw:
+    """u = −Ĵᵀ(K_p Δx + K_v Δẋ) + ĝ for B controllers at once."""
+
+    def __init__(self, controllers):
+        self._rows = EstimateRows(controllers)
+        self._K_p, self._K_v = stack(controllers, "K_p"), stack(controllers, "K_v")
+
+    def __call__(self, t, Q, V, X, Xdot, Z):
+        rows = self._rows
+        x_d, xdot_d, _ = rows.reference(t)
+        force = self._K_p * (X - x_d) + self._K_v * (Xdot - xdot_d)
+        J_hat, failures = rows.jacobian(Q)
+        return rows.each("_gravity", Q) - np.vecmat(force, J_hat), rows.no_state(), failures
