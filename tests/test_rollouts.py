@@ -1,0 +1,179 @@
+"""Lockstep rollouts: a batch's rows are the unbatched runs, bit for bit, failures included."""
+
+import numpy as np
+import pytest
+
+from cartesian_smc.batching import Shared, key
+from cartesian_smc.controllers import SlidingModeCartesian, TimeBaseGenerator
+from cartesian_smc.errors import SimulationError, SingularJacobianError
+from cartesian_smc.experiments import ALL_CONTROLLERS, Scenario, _runnable, build, run, run_batch
+from cartesian_smc.rollouts import law_of, simulate_batch
+from cartesian_smc.sweep import Vary, chunks, concatenate, grid, run_point, run_points
+from cartesian_smc.tasks import TaskRows
+from cartesian_smc.trajectory import Circle, CustomTrajectory
+
+
+def _same_result(a, b):
+    for field in ("q", "v", "z", "x", "xdot", "u", "x_d", "xdot_d"):
+        np.testing.assert_array_equal(getattr(a, field), getattr(b, field), err_msg=field)
+    assert a.status == b.status and a.message == b.message and a.scenario == b.scenario
+
+
+def test_a_batch_with_a_divergent_a_singular_and_a_refused_run_gives_the_unbatched_runs():
+    """Kinova's TBG with the exact model stops on a singular Ĵ at 0.744 s; Case 1 with
+    Γ = 10 diverges at 3 ms; K_d = −1 is refused when built.  Each outcome, and the runs
+    beside them, equal the run alone: same arrays bit for bit, same status and message."""
+    scenarios = [
+        Scenario("tbg", robot="kinova", dynamic_error=0, kinematic_error=0, duration=1.0),
+        Scenario("tbg", robot="kinova", duration=1.0),
+        Scenario("case1", gains={"Gamma": 10.0}, duration=1.0),
+        Scenario("case1", duration=1.0),
+        Scenario("case1", gains={"K_d": -1}),
+        Scenario("case1", dynamic_error=0.5, duration=1.0),
+    ]
+    outcomes = run_batch(scenarios)
+    kinds = [type(o).__name__ for o in outcomes]
+    assert kinds == ["SimulationError", "Result", "SimulationError", "Result", "ValueError",
+                     "Result"]
+    assert isinstance(outcomes[0].__cause__, SingularJacobianError)
+    assert outcomes[0].t == pytest.approx(0.744) and outcomes[2].t == pytest.approx(0.003)
+    for scenario, outcome in zip(scenarios, outcomes, strict=True):
+        try:
+            alone = run(scenario)
+        except SimulationError as exc:
+            assert str(exc) == str(outcome) and exc.t == outcome.t
+            np.testing.assert_array_equal(exc.state, outcome.state)
+            _same_result(exc.result, outcome.result)
+        except ValueError as exc:
+            assert str(exc) == str(outcome)
+        else:
+            _same_result(alone, outcome)
+
+
+def test_batched_sweep_rows_equal_the_rows_of_points_run_one_by_one():
+    """Rows of a sweep whose points differ in gains, errors and gravity, with runs that
+    diverge (Γ = 10, 3): identical, whatever the batches."""
+    points = concatenate(
+        *(
+            grid(["case1"], [Vary("Gamma", (0.0, 0.01, 3.0, 10.0))],
+                 base={"duration": 0.5, "gravity": g})
+            for g in ("normal", "in_plane")
+        ),
+        grid(["case2", "tbg"], [Vary("param_error", (-0.5, 0.95))], base={"duration": 0.5}),
+    )
+    alone = {r["index"]: r for r in (run_point(p) for p in points)}
+    statuses = sorted(r["status"] for r in alone.values())
+    assert "diverged" in statuses and "complete" in statuses
+    for workers in (1, 3):
+        batched = [row for batch in chunks(points, workers) for row in run_points(batch)]
+        assert len(batched) == len(points)
+        for row in batched:
+            expected = alone[row["index"]]
+            assert row.keys() == expected.keys()
+            for name, value in row.items():
+                same = value == expected[name] or (value != value and expected[name] != expected[name])
+                assert same, (row["name"], name, value, expected[name])
+
+
+@pytest.mark.parametrize("name", ALL_CONTROLLERS)
+def test_each_batched_law_equals_its_single_run_law_row_by_row(name):
+    """Three controllers of one class that differ in gains and model errors, evaluated
+    together at three states: each row equals that controller's own torque, bit for bit."""
+    built = [
+        build(Scenario(name, dynamic_error=e, kinematic_error=e / 2))
+        for e in (0.0, 0.5, 0.95)
+    ]
+    controllers = [b[1] for b in built]
+    plant = built[0][0]
+    rng = np.random.default_rng(4)
+    Q = built[0].q0 + rng.uniform(-0.2, 0.2, (3, plant.n))
+    V = rng.uniform(-1, 1, (3, plant.n))
+    X = np.array([plant.position(q) for q in Q])
+    Xdot = np.array([plant.task_velocity(q, v) for q, v in zip(Q, V, strict=True)])
+    Z = np.array([c.initial_state(q, v, x, xd) for c, q, v, x, xd
+                  in zip(controllers, Q, V, X, Xdot, strict=True)])
+    U, Zdot, failures = law_of(controllers)(0.7, Q, V, X, Xdot, Z)
+    assert failures == {}
+    for b, c in enumerate(controllers):
+        u, zdot = c.torque(0.7, Q[b], V[b], X[b], Xdot[b], Z[b])
+        np.testing.assert_array_equal(U[b], u)
+        np.testing.assert_array_equal(Zdot[b], zdot)
+
+
+def test_a_singular_row_of_a_law_is_reported_and_the_others_are_untouched():
+    built = build(Scenario("case2"))
+    plant, c = built[0], built[1]
+    Q = np.array([built.q0, [0.3, 0.0], built.q0 + 0.1])  # q₂ = 0: the arm stretched
+    V = np.zeros((3, 2))
+    X = np.array([plant.position(q) for q in Q])
+    Z = np.array([c.initial_state(q, v, x, 0 * x) for q, v, x in zip(Q, V, X, strict=True)])
+    U, _, failures = law_of([c, c, c])(0.1, Q, V, X, 0 * X, Z)
+    assert list(failures) == [1] and isinstance(failures[1], SingularJacobianError)
+    assert np.all(np.isnan(U[1])) and np.all(np.isfinite(U[[0, 2]]))
+    np.testing.assert_array_equal(U[2], c.torque(0.1, Q[2], V[2], X[2], 0 * X[2], Z[2])[0])
+    with pytest.raises(SingularJacobianError):
+        c.torque(0.1, Q[1], V[1], X[1], 0 * X[1], Z[1])
+
+
+@pytest.mark.parametrize("robot, task", [("ur5", "pose"), ("kinova", "pose"),
+                                         ("finger_edu", None), ("paper", None), ("paper", "tilted")])
+def test_task_rows_measure_what_each_task_measures(robot, task):
+    """Also along axes that are not world axes (the paper's plane, tilted by 0.3 rad)."""
+    built = build(Scenario("case2", robot=robot, task="pose" if task == "pose" else ""))
+    plant = built[0]
+    if task == "tilted":
+        c, s = np.cos(0.3), np.sin(0.3)
+        plant = plant.with_task("position", axes=[[c, s, 0.0], [-s, c, 0.0]])
+    rng = np.random.default_rng(2)
+    Q = np.array([plant.integrate(built.q0, rng.uniform(-0.3, 0.3, plant.n)) for _ in range(4)])
+    X, J, failures = TaskRows([plant.task] * 4).measure(Q)
+    J_hat = TaskRows([plant.task] * 4).jacobian(Q)[0]
+    assert failures == {}
+    for b, q in enumerate(Q):
+        x, J1 = plant.task.position_jacobian(q)
+        np.testing.assert_array_equal(X[b], x)
+        np.testing.assert_array_equal(J[b], J1)
+        np.testing.assert_array_equal(J_hat[b], plant.task.jacobian(q))
+
+
+def test_rows_share_a_trajectory_only_when_its_key_says_they_are_equal():
+    a, b = Circle(), Circle()
+    c = Circle(radius=0.2)
+    zero = lambda t: np.zeros(2)  # noqa: E731
+    custom = CustomTrajectory(zero, zero, zero, 2)
+    assert key(a) == key(b) != key(c)
+    assert key(custom) == id(custom)
+    shared = Shared([a, b, c, custom])
+    x_d = shared(0.5)[0]
+    assert x_d.shape == (4, 2)
+    np.testing.assert_array_equal(x_d[0], a(0.5)[0])
+    np.testing.assert_array_equal(x_d[2], c(0.5)[0])
+    assert len(Shared([a, b])._functions) == 1
+    t1, t2 = TimeBaseGenerator(0.4, 2.2, 2), TimeBaseGenerator(0.4, 2.2, 2, delta=1e-2)
+    assert key(t1) == key(TimeBaseGenerator(0.4, 2.2, 2)) != key(t2)
+
+
+def test_simulate_batch_keeps_going_when_every_other_row_stops():
+    """Half the rows diverge at once (Γ = 10): the rest run to the end."""
+    ok = Scenario("case1", duration=0.2)
+    bad = Scenario("case1", gains={"Gamma": 10.0}, duration=0.2)
+    runs = [_runnable(s, build(s)) for s in (ok, bad, ok, bad)]
+    out = simulate_batch(runs, dt=1e-3, steps=200)
+    assert [type(o).__name__ for o in out] == ["Result", "SimulationError"] * 2
+    assert len(out[0].t) == 201 and out[0].status == "complete"
+    assert len(out[1].result.t) == 3  # t = 0, 1, 2 ms; diverged at 3 ms
+    _same_result(out[0], out[2])
+
+
+def test_a_custom_sign_law_is_batched_row_by_row():
+    est = build(Scenario("case2"))[1].estimate
+    signs = [None, lambda s: np.clip(s * 100, -1, 1)]
+    controllers = [SlidingModeCartesian(est, Circle(), 60, 30, 0.01, 20, sign=s) for s in signs]
+    Q, V = np.array([[-0.5, 0.9]] * 2), np.zeros((2, 2))
+    X = np.array([est.position(q) for q in Q]) + 0.01
+    Z = np.array([c.initial_state(q, v, x, 0 * x) for c, q, v, x
+                  in zip(controllers, Q, V, X, strict=True)])
+    Z[:, :2] = 0.003
+    _, Zdot, _ = law_of(controllers)(0.2, Q, V, X, 0 * X, Z)
+    for b, c in enumerate(controllers):
+        np.testing.assert_array_equal(Zdot[b], c.torque(0.2, Q[b], V[b], X[b], 0 * X[b], Z[b])[1])
