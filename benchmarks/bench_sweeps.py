@@ -1,15 +1,23 @@
-"""Sweep throughput: simulations per second on 1 and 2 local workers and on a Dask LocalCluster.
+"""Sweep throughput: batched and unbatched, on 1 and 2 local workers and Dask, beside MuJoCo.
 
     python benchmarks/bench_sweeps.py [--points N] [--repeats N] [--out DIR]
 
 The sweep is the parameter error from −95% to +95% for the three controllers
 (paper gains, 0.5 s runs at dt = 1 ms), ``--points`` points in all (default
 120).  Each configuration runs the whole sweep ``--repeats`` times (median):
-the wall time includes starting the process pool, and for Dask connecting a
-client to a two-worker ``LocalCluster`` on 127.0.0.1 started beforehand.
-The speed-up is the 1-worker time over the 2-worker time (the target is at
-least 1.8 on two cores).  Every configuration must give the same rows.
-Writes ``sweeps.json`` and ``sweeps.png`` into ``--out``.
+the wall time includes building every point, starting the process pool, the
+metrics of every row, and for Dask connecting a client to a two-worker
+``LocalCluster`` on 127.0.0.1 started beforehand.  "unbatched" runs the points
+one at a time (:func:`~cartesian_smc.sweep.run_point`), the others in lockstep
+batches (:mod:`cartesian_smc.rollouts`).  Every configuration must give the
+same rows.
+
+Throughput is in simulated steps per second per core, beside MuJoCo's
+plant-only throughput on the same arm in the same run: ``mj_step`` (RK4,
+dt = 1 ms, :mod:`cartesian_smc.mjcf`) for as many runs and steps, each run
+reset to its own state, with no controller.  The ratio is ours / MuJoCo's
+(the issue's target: at least 0.5 per core).  Writes ``sweeps.json`` and
+``sweeps.png`` into ``--out``.
 """
 
 from __future__ import annotations
@@ -19,16 +27,47 @@ import statistics
 import time
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
-from cartesian_smc.sweep import Vary, grid, sweep
+from cartesian_smc.robots import PAPER_Q0, load_robot
+from cartesian_smc.sweep import Vary, grid, run_point, sweep
 from cartesian_smc.timing import Timing, format_table, machine_info, write_results
+
+DURATION, DT = 0.5, 1e-3
 
 
 def points(count: int):
     per_controller = max(1, count // 3)
     errors = tuple(-0.95 + 1.9 * k / max(per_controller - 1, 1) for k in range(per_controller))
-    return grid(["case1", "case2", "tbg"], [Vary("param_error", errors)], base={"duration": 0.5})
+    return grid(
+        ["case1", "case2", "tbg"], [Vary("param_error", errors)], base={"duration": DURATION}
+    )
+
+
+def mujoco_sweep(runs: int, steps: int):
+    """MuJoCo's plant alone for ``runs`` runs of ``steps`` steps on the paper's arm: seconds."""
+    import mujoco
+
+    from cartesian_smc.mjcf import mjcf
+
+    model = mujoco.MjModel.from_xml_string(mjcf(load_robot("paper"), DT))
+    data = mujoco.MjData(model)
+    start = time.perf_counter()
+    for _ in range(runs):
+        mujoco.mj_resetData(model, data)
+        data.qpos[:] = PAPER_Q0
+        for _ in range(steps):
+            mujoco.mj_step(model, data)
+    if not np.all(np.isfinite(data.qpos)):
+        raise AssertionError("MuJoCo's run diverged")
+    return time.perf_counter() - start
+
+
+def unbatched(pts):
+    """The sweep's rows with every point run alone, in one process."""
+    frame = pd.DataFrame([run_point(p) for p in pts]).sort_values("index")
+    return frame.reset_index(drop=True)
 
 
 def timed(label, repeats, run):
@@ -55,8 +94,9 @@ def main(argv=None):
     pts = points(args.points)
     n = len(pts)
     configs = {
-        "local, 1 worker": lambda: sweep(pts, workers=1, progress=False),
-        "local, 2 workers": lambda: sweep(pts, workers=2, progress=False),
+        "unbatched, 1 worker": lambda: unbatched(pts),
+        "batched, 1 worker": lambda: sweep(pts, workers=1, progress=False),
+        "batched, 2 workers": lambda: sweep(pts, workers=2, progress=False),
     }
     timings, frames = {}, {}
     for label, run in configs.items():
@@ -64,27 +104,41 @@ def main(argv=None):
     with LocalCluster(
         n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None
     ) as cluster:
-        label = "Dask LocalCluster, 2 workers"
+        label = "batched, Dask LocalCluster, 2 workers"
         timings[label], frames[label] = timed(
             label,
             args.repeats,
             lambda: sweep(pts, scheduler=cluster.scheduler_address, progress=False),
         )
-    reference = frames["local, 1 worker"]
+    steps = round(DURATION / DT)
+    mj_seconds = sorted(mujoco_sweep(n, steps) for _ in range(args.repeats))[args.repeats // 2]
+    label = "MuJoCo mj_step, plant only, 1 core"
+    timings[label] = Timing(label, mj_seconds * 1e6, mj_seconds * 1e6, mj_seconds * 1e6, 1, 1)
+    reference = frames["batched, 1 worker"]
     for label, frame in frames.items():
-        pd.testing.assert_frame_equal(frame, reference, obj=label)
+        columns = [c for c in reference.columns if c in frame.columns]
+        pd.testing.assert_frame_equal(
+            frame[columns].reset_index(drop=True), reference[columns].reset_index(drop=True),
+            obj=label, check_dtype=False, check_exact=True,
+        )
 
-    base = timings["local, 1 worker"].median
-    rows = [
-        {
-            "configuration": label,
-            "points": n,
-            "sweep_s": t.median * 1e-6,
-            "simulations_per_s": n / (t.median * 1e-6),
-            "speed_up": base / t.median,
-        }
-        for label, t in timings.items()
-    ]
+    mj_rate = n * steps / mj_seconds
+    base = timings["unbatched, 1 worker"].median
+    rows = []
+    for label, t in timings.items():
+        cores = 2 if "2 workers" in label else 1
+        rate = n * steps / (t.median * 1e-6)
+        rows.append(
+            {
+                "configuration": label,
+                "points": n,
+                "sweep_s": t.median * 1e-6,
+                "simulations_per_s": n / (t.median * 1e-6),
+                "steps_per_s_per_core": rate / cores,
+                "over_mujoco_per_core": rate / cores / mj_rate,
+                "speed_up": base / t.median,
+            }
+        )
     print(
         format_table(
             [
@@ -93,15 +147,21 @@ def main(argv=None):
                     str(n),
                     f"{r['sweep_s']:.2f}",
                     f"{r['simulations_per_s']:.1f}",
+                    f"{r['steps_per_s_per_core']:.0f}",
+                    f"{r['over_mujoco_per_core']:.2f}",
                     f"{r['speed_up']:.2f}",
                 ]
                 for r in rows
             ],
-            ["configuration", "points", "sweep s", "simulations/s", "speed-up"],
+            ["configuration", "points", "sweep s", "simulations/s", "steps/s per core",
+             "÷ MuJoCo per core", "speed-up"],
         )
     )
     print(f"(µs per sweep: {', '.join(f'{t.median:.0f}' for t in timings.values())})")
-    payload = {"machine": machine_info(("pin", "numpy", "dask", "distributed")), "rows": rows}
+    payload = {
+        "machine": machine_info(("pin", "numpy", "dask", "distributed", "mujoco")),
+        "rows": rows,
+    }
     payload["timings"] = [t.as_dict() for t in timings.values()]
     write_results(
         args.out, "sweeps", payload, timings.values(), f"One sweep of {n} runs (0.5 s each)"

@@ -48,6 +48,7 @@ __all__ = [
     "hlog3",
     "skew",
     "TaskRows",
+    "along_axes",
 ]
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -67,8 +68,13 @@ HLOG3_SERIES_BELOW = 1e-2
 
 
 def skew(w) -> np.ndarray:
-    """[w]×, the 3×3 matrix of the cross product w × ·."""
-    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+    """[w]×, the 3×3 matrix of the cross product w × ·; for w of shape (k, 3), shape (k, 3, 3)."""
+    if np.ndim(w) == 1:
+        return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+    S = np.zeros((len(w), 3, 3))
+    S[:, 0, 1], S[:, 0, 2], S[:, 1, 2] = -w[:, 2], w[:, 1], -w[:, 0]
+    S[:, 1, 0], S[:, 2, 0], S[:, 2, 1] = w[:, 2], -w[:, 1], w[:, 0]
+    return S
 
 
 def hlog3(R_e, phi, w) -> np.ndarray:
@@ -359,7 +365,7 @@ class TaskRows:
         J6, P, R = self._world(Q, True)
         if self._kind == "pose":
             return self._pose(J6, P, R)
-        return _along(self.tasks[0], P), _along(self.tasks[0], J6[:, :3]), {}
+        return along_axes(self.tasks[0], P), along_axes(self.tasks[0], J6[:, :3]), {}
 
     def jacobian(self, Q):
         """(J, failures): J of shape (B, m, n), and the rows that failed."""
@@ -368,7 +374,7 @@ class TaskRows:
             return J, failures
         if self._kind == "pose":
             return self.measure(Q)[1:]
-        return _along(self.tasks[0], self._world(Q, False)[0][:, :3]), {}
+        return along_axes(self.tasks[0], self._world(Q, False)[0][:, :3]), {}
 
     def kinematics(self, Q, V):
         """(J, J̇, failures) at (Q, V), J and J̇ of shape (B, m, n)."""
@@ -387,10 +393,10 @@ class TaskRows:
             pin.updateFramePlacement(model, data, fid)
             J6[b] = pin.getFrameJacobian(model, data, fid, _LWA)
             dJ6[b] = pin.getFrameJacobianTimeVariation(model, data, fid, _LWA)
-        return _along(self.tasks[0], J6[:, :3]), _along(self.tasks[0], dJ6[:, :3]), {}
+        return along_axes(self.tasks[0], J6[:, :3]), along_axes(self.tasks[0], dJ6[:, :3]), {}
 
 
-def _along(task, W):
+def along_axes(task, W):
     """World vectors W (B, 3) or (B, 3, n) along a position task's axes, as :meth:`project`."""
     if task._rows is not None:
         return W[:, task._rows]

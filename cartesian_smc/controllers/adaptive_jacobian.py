@@ -34,7 +34,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..linalg import factor_checked, lu_solve
-from ..tasks import skew
+from ..tasks import along_axes, skew
 from .gains import diagonal_gain
 
 __all__ = ["AdaptiveJacobian", "LinkScales"]
@@ -66,6 +66,7 @@ class LinkScales:
             terms.append((int(frame.parentJoint), frame.placement.translation.copy(), "task"))
         self.parents = [t[0] for t in terms]
         self.translations = [t[1] for t in terms]
+        self._translations = np.array(self.translations).reshape(-1, 3)
         self.labels = [f"scale[{t[2]}]" for t in terms]
         self.p = len(terms)
 
@@ -82,18 +83,18 @@ class LinkScales:
         robot = self.robot
         model, data = robot.model, robot.data
         pin.computeJointJacobiansTimeVariation(model, data, q, v)
-        project = robot.task.project
-        Y, J_terms, dJ_terms = [], [], []
-        for parent, t in zip(self.parents, self.translations, strict=True):
-            R = data.oMi[parent].rotation
-            Jw = pin.getJointJacobian(model, data, parent, _LWA)[3:]
-            dJw = pin.getJointJacobianTimeVariation(model, data, parent, _LWA)[3:]
-            c = R @ t
-            c_dot = np.cross(Jw @ v, c)
-            Y.append(project(c_dot))
-            J_terms.append(project(-skew(c) @ Jw))
-            dJ_terms.append(project(-skew(c_dot) @ Jw - skew(c) @ dJw))
-        return np.array(Y).T, np.array(J_terms), np.array(dJ_terms)
+        R = np.array([data.oMi[parent].rotation for parent in self.parents])
+        Jw = np.array([pin.getJointJacobian(model, data, p, _LWA)[3:] for p in self.parents])
+        dJw = np.array(
+            [pin.getJointJacobianTimeVariation(model, data, p, _LWA)[3:] for p in self.parents]
+        )
+        c = np.matvec(R, self._translations)  # c_j = R_parent t̂_j, shape (p, 3)
+        S = skew(c)
+        c_dot = np.matvec(skew(np.matvec(Jw, v)), c)  # ċ_j = ω_parent × c_j
+        J_terms = -S @ Jw  # ∂ẋ/∂q̇ of parameter j: −[c_j]× J_ω
+        dJ_terms = -skew(c_dot) @ Jw - S @ dJw
+        task = robot.task
+        return task.project(c_dot.T), along_axes(task, J_terms), along_axes(task, dJ_terms)
 
 
 class AdaptiveJacobian:
@@ -147,10 +148,13 @@ class AdaptiveJacobian:
         dx = x - x_d
         dxdot_hat = Y_k.dot(theta_k) - xdot_d  # (A1)
         theta_k_dot = self.L_k * Y_k.T.dot(self.K_v * (dxdot_hat + self.alpha * dx))  # (A5)
-        J_hat = np.tensordot(theta_k, J_terms, axes=1)
-        J_hat_dot = np.tensordot(theta_k_dot, J_terms, axes=1) + np.tensordot(
-            theta_k, dJ_terms, axes=1
+        shape, flat, dflat = (
+            J_terms.shape[1:],
+            J_terms.reshape(self.scales.p, -1),
+            dJ_terms.reshape(self.scales.p, -1),
         )
+        J_hat = (theta_k @ flat).reshape(shape)  # Ĵ = Σ θ̂_j J_j
+        J_hat_dot = (theta_k_dot @ flat + theta_k @ dflat).reshape(shape)
         lu = factor_checked(J_hat, q, est.rcond_min, "Ĵ")
         v_r = lu_solve(lu, xdot_d - self.alpha * dx)  # (A2), (A3)
         a_r = lu_solve(lu, xddot_d - self.alpha * dxdot_hat - J_hat_dot.dot(v_r))
