@@ -71,8 +71,9 @@ def test_batched_sweep_rows_equal_the_rows_of_points_run_one_by_one():
             expected = alone[row["index"]]
             assert row.keys() == expected.keys()
             for name, value in row.items():
-                same = value == expected[name] or (value != value and expected[name] != expected[name])
-                assert same, (row["name"], name, value, expected[name])
+                other = expected[name]
+                same = value == other or (value != value and other != other)  # NaN == NaN
+                assert same, (row["name"], name, value, other)
 
 
 @pytest.mark.parametrize("name", ALL_CONTROLLERS)
@@ -115,8 +116,10 @@ def test_a_singular_row_of_a_law_is_reported_and_the_others_are_untouched():
         c.torque(0.1, Q[1], V[1], X[1], 0 * X[1], Z[1])
 
 
-@pytest.mark.parametrize("robot, task", [("ur5", "pose"), ("kinova", "pose"),
-                                         ("finger_edu", None), ("paper", None), ("paper", "tilted")])
+@pytest.mark.parametrize(
+    "robot, task",
+    [("ur5", "pose"), ("kinova", "pose"), ("finger_edu", None), ("paper", None), ("paper", "tilted")],
+)
 def test_task_rows_measure_what_each_task_measures(robot, task):
     """Also along axes that are not world axes (the paper's plane, tilted by 0.3 rad)."""
     built = build(Scenario("case2", robot=robot, task="pose" if task == "pose" else ""))
