@@ -118,7 +118,8 @@ def test_a_singular_row_of_a_law_is_reported_and_the_others_are_untouched():
 
 @pytest.mark.parametrize(
     "robot, task",
-    [("ur5", "pose"), ("kinova", "pose"), ("finger_edu", None), ("paper", None), ("paper", "tilted")],
+    [("ur5", "pose"), ("kinova", "pose"), ("finger_edu", None), ("paper", None),
+     ("paper", "tilted")],
 )
 def test_task_rows_measure_what_each_task_measures(robot, task):
     """Also along axes that are not world axes (the paper's plane, tilted by 0.3 rad)."""
