@@ -216,6 +216,8 @@ class _Record:
         self.count = np.zeros(rows, dtype=int)
 
     def add(self, k, rows, S, X, Xdot, U):
+        if len(rows) == len(self.count):  # every row: a slice, cheaper than an index array
+            rows = slice(None)
         self.s[rows, k], self.x[rows, k], self.xdot[rows, k], self.u[rows, k] = S, X, Xdot, U
         self.count[rows] = k + 1
 

@@ -9,8 +9,10 @@ gives q̈.  The simulator knows nothing of sliding modes or regressors.
 Realistic conditions (:mod:`cartesian_smc.conditions`: sensor noise, torque
 saturation, a digital controller with zero-order hold, a payload change,
 joint friction) change what one step does, not the loop around it: a
-*stepper* advances s by dt and reports what was measured and applied, and
-:func:`simulate` records, checks and stops the same way for every stepper.
+*stepper* advances s by dt and reports what was measured and applied, and the
+loop of :func:`cartesian_smc.rollouts.simulate_batch` records, checks and
+stops the same way for every stepper.  :func:`simulate` runs one loop (a batch
+of one); :func:`simulate_many` advances many ideal loops in lockstep batches.
 """
 
 from __future__ import annotations

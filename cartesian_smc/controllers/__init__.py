@@ -20,6 +20,14 @@ the argument order used throughout the package:
 The simulator integrates z with the plant, so every RK4 stage sees a
 consistent state, and a controller never mutates itself.  Time starts at
 t₀ = 0.
+
+A controller class may also offer ``batch(controllers) -> law``: its law for
+several runs at once, ``law(t, Q, V, X, Xdot, Z) -> (U, Zdot, failures)`` on
+arrays whose first axis is the run (:mod:`cartesian_smc.batching`).  Then its
+``torque`` is that same law for one run, so that a law is written once and a
+run's numbers do not depend on the batch it runs in.  The paper's three
+controllers, OSC, the transpose PD and the boundary-layer sliding mode have
+one; the adaptive Jacobian and joint PD are batched row by row.
 """
 
 from .adaptive import AdaptiveCartesian
