@@ -26,8 +26,8 @@ several runs at once, ``law(t, Q, V, X, Xdot, Z) -> (U, Zdot, failures)`` on
 arrays whose first axis is the run (:mod:`cartesian_smc.batching`).  Then its
 ``torque`` is that same law for one run, so that a law is written once and a
 run's numbers do not depend on the batch it runs in.  The paper's three
-controllers, OSC, the transpose PD and the boundary-layer sliding mode have
-one; the adaptive Jacobian and joint PD are batched row by row.
+controllers and every baseline but the adaptive Jacobian have one; the
+adaptive Jacobian is batched row by row.
 """
 
 from .adaptive import AdaptiveCartesian

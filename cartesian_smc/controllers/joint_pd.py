@@ -20,8 +20,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..linalg import solve_checked
+from ..batching import single, stack
+from ..linalg import RowFactors
 from .gains import diagonal_gain, positive_scalar
+from .stateless import EstimateRows
 
 __all__ = ["JointPD"]
 
@@ -57,6 +59,7 @@ class JointPD:
         self.k_ik = positive_scalar("k_ik", k_ik)
         self.n_state = estimate.n
         self.state_labels = [f"q_d[{i}]" for i in range(estimate.n)]
+        self._law = _JointLaw([self])
 
     def initial_state(self, q, v, x, xdot) -> np.ndarray:
         """q_d(0): inverse kinematics of x_d(0) on the estimated robot, from q(0)."""
@@ -64,14 +67,30 @@ class JointPD:
 
         return solve_ik(self.estimate, self.trajectory(0.0)[0], q)
 
-    def _reference_rate(self, t, q_d):
-        est = self.estimate
-        x_d, xdot_d, _ = self.trajectory(t)
-        x_hat, J_hat = est._position_jacobian(q_d)
-        return solve_checked(J_hat, xdot_d + self.k_ik * (x_d - x_hat), q_d, est.rcond_min, "Ĵ")
-
     def torque(self, t, q, v, x, xdot, z):
-        """u = K_p (q_d − q) + K_d (q̇_d − q̇) + ĝ and ż = q̇_d."""
-        qdot_d = self._reference_rate(t, z)
-        u = self.K_p * (z - q) + self.K_d * (qdot_d - v) + self.estimate._gravity(q)
-        return u, qdot_d
+        """u = K_p (q_d − q) + K_d (q̇_d − q̇) + ĝ and ż = q̇_d, from the batched law."""
+        return single(self._law, t, q, v, x, xdot, z)
+
+    @staticmethod
+    def batch(controllers):
+        """The batched law of several controllers of this class (see :mod:`..batching`)."""
+        return _JointLaw(controllers)
+
+
+class _JointLaw:
+    """The closed-loop inverse kinematics and the joint PD for B controllers at once."""
+
+    def __init__(self, controllers):
+        self._rows = EstimateRows(controllers)
+        self._K_p, self._K_d = stack(controllers, "K_p"), stack(controllers, "K_d")
+        k_ik = stack(controllers, "k_ik")
+        self._k_ik = k_ik if len(controllers) == 1 else k_ik[:, None]
+
+    def __call__(self, t, Q, V, X, Xdot, Z):
+        rows = self._rows
+        x_d, xdot_d, _ = rows.reference(t)
+        x_hat, J_hat, failed = rows.measure(Z)  # the estimate at q_d
+        factors = RowFactors(J_hat, Z, rows.rcond_min, "Ĵ")
+        qdot_d = factors.solve(xdot_d + self._k_ik * (x_d - x_hat))  # resolved rate, CLIK
+        U = self._K_p * (Z - Q) + self._K_d * (qdot_d - V) + rows.each("_gravity", Q)
+        return U, qdot_d, {**factors.failures, **failed}

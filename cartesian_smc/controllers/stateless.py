@@ -68,6 +68,10 @@ class EstimateRows:
         """(Ĵ, failures) at Q."""
         return (self._first._jacobian(Q), {}) if Q.ndim == 1 else self._tasks.jacobian(Q)
 
+    def measure(self, Q):
+        """(x̂, Ĵ, failures) at Q: the estimate's task point and Jacobian."""
+        return (*self._first._position_jacobian(Q), {}) if Q.ndim == 1 else self._tasks.measure(Q)
+
     def kinematics(self, Q, V):
         """(Ĵ, J̇̂, failures) at (Q, V)."""
         if Q.ndim == 1:
