@@ -406,12 +406,34 @@ def _outcome(controller: str, result) -> dict:
 BATCH_SIZE = 64
 
 
+#: Cost of one step of each controller's law per run of a batch (µs, ``bench_controllers.py``
+#: on this project's 2-core machine): only to cut batches of about equal cost.
+STEP_COST_US = {
+    "case1": 31.0,
+    "case2": 14.0,
+    "tbg": 14.0,
+    "osc": 23.0,
+    "jt_pd": 16.0,
+    "smc_bl": 31.0,
+    "adaptive_jacobian": 218.0,
+    "joint_pd": 20.0,
+}
+
+
+def _cost(point) -> float:
+    """Estimated cost of a point (µs): its steps times its law's step cost."""
+    steps = point.scenario.duration / point.scenario.dt
+    return steps * STEP_COST_US.get(point.controller, 30.0)
+
+
 def chunks(points, workers: int, batch_size: int = BATCH_SIZE) -> list:
-    """The points cut into batches: alike points together, at least two batches per worker.
+    """The points cut into batches: alike points together, batches of about equal cost.
 
     Points are ordered by what lets them share a lockstep batch (controller,
-    robot, task, step and length), then cut into batches of at most
-    ``batch_size`` so that every worker gets work and the progress moves.
+    robot, task, step and length), then cut into about two batches per worker
+    of about equal estimated cost (:data:`STEP_COST_US`), each of at most
+    ``batch_size`` points; the costliest come first, so that the workers
+    finish together.
     """
     if not points:
         return []
@@ -420,8 +442,16 @@ def chunks(points, workers: int, batch_size: int = BATCH_SIZE) -> list:
         key=lambda p: (p.controller, p.scenario.robot, p.scenario.task, p.scenario.dt,
                        p.scenario.duration, p.index),
     )
-    size = max(1, min(batch_size, math.ceil(len(alike) / (2 * max(1, workers)))))
-    return [alike[i : i + size] for i in range(0, len(alike), size)]
+    target = sum(_cost(p) for p in alike) / (2 * max(1, workers))
+    batches, batch, cost = [], [], 0.0
+    for point in alike:
+        if batch and (cost >= target or len(batch) == batch_size):
+            batches.append(batch)
+            batch, cost = [], 0.0
+        batch.append(point)
+        cost += _cost(point)
+    batches.append(batch)
+    return sorted(batches, key=lambda b: -sum(_cost(p) for p in b))
 
 
 def _local(points, workers):
