@@ -6,8 +6,8 @@ control law is written once, on arrays whose first axis is the run, with
 shape (n,): NumPy is fastest on them one run at a time).  This module holds
 what the laws share; each helper built for one row returns unbatched values:
 
-* :class:`Shared` evaluates per-run functions of time (trajectories, gain
-  schedules) once per distinct function and gathers the rows;
+* :class:`Shared` (through :func:`shared`) evaluates per-run functions of time
+  (trajectories, gain schedules) once per distinct function and gathers the rows;
 * :func:`stack` stacks a per-run attribute into an array of shape (B, ...);
 * :func:`rows` evaluates a per-run Pinocchio quantity (a Jacobian, a
   regressor) row by row into one array: Pinocchio has no batched kinematics,
@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["ExactRepr", "Shared", "key", "stack", "rows", "RowLaw", "single"]
+__all__ = ["ExactRepr", "Shared", "shared", "key", "stack", "rows", "RowLaw", "single"]
 
 
 def key(function):
@@ -69,6 +69,13 @@ class Shared:
         if isinstance(values[0], tuple):
             return tuple(np.array(part)[self._index] for part in zip(*values, strict=True))
         return np.array(values)[self._index]
+
+
+def shared(functions):
+    """The one function all rows share, when they do (by :func:`key`), else a :class:`Shared`."""
+    if len({key(f) for f in functions}) == 1:
+        return functions[0]
+    return Shared(functions)
 
 
 def stack(objects, attribute: str) -> np.ndarray:

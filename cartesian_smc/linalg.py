@@ -138,6 +138,9 @@ class RowFactors:
         Smallest accepted reciprocal condition number, per row.
     label : str, optional
         Name of the matrix in the error message.
+    failed : dict, optional
+        Rows that already failed before ``A`` (evaluating it, say): kept in
+        ``failures`` before this check's own.
 
     Attributes
     ----------
@@ -146,13 +149,13 @@ class RowFactors:
         checked (a non-finite matrix: the error LAPACK or NumPy raised).
     """
 
-    def __init__(self, A, Q, rcond_min, label: str = "J"):
-        self.failures = {}
+    def __init__(self, A, Q, rcond_min, label: str = "J", failed=None):
+        self.failures = dict(failed) if failed else {}
         if A.ndim == 2:
             try:
                 factor_checked(A, Q, rcond_min, label)
             except (SingularJacobianError, ValueError, np.linalg.LinAlgError) as exc:
-                self.failures[0] = exc
+                self.failures.setdefault(0, exc)
                 A = np.eye(A.shape[-1])
             self._A = A
             return
@@ -163,7 +166,7 @@ class RowFactors:
             try:
                 factor_checked(A[b], Q[b], rcond_min[b], label)  # the bound, then dgecon
             except (SingularJacobianError, ValueError, np.linalg.LinAlgError) as exc:
-                self.failures[b] = exc
+                self.failures.setdefault(b, exc)
         if self.failures:
             A = A.copy()
             A[list(self.failures)] = np.eye(n)

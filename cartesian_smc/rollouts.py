@@ -48,6 +48,8 @@ __all__ = [
 #: Joint speed (rad/s) beyond which a run is declared diverged.
 MAX_SPEED = 1e3
 
+_WORLD = pin.Convention.WORLD
+
 
 class Run(NamedTuple):
     """One run of a batch: what :func:`~cartesian_smc.simulator.simulate` takes."""
@@ -102,12 +104,12 @@ class _Dynamics:
             (np.array(rows), pin.ModelPool(plants[rows[0]].model, 1)) for rows in groups.values()
         ]
         self._whole = len(self._groups) == 1
+        self._model, self._data = plants[0].model, plants[0].data
 
     def one(self, q, v, u):
-        """q̈ of a single row, by the same batched call (so that its numbers are the batch's)."""
-        a = np.empty(v.shape)
-        pin.abaInParallel(1, self._groups[0][1], q[:, None], v[:, None], u[:, None], a[:, None])
-        return a
+        """q̈ of a single row: ABA in the WORLD convention, which is what ``abaInParallel``
+        runs, so that a row's numbers are the batch's (Python's ``aba`` defaults to LOCAL)."""
+        return pin.aba(self._model, self._data, q, v, u, _WORLD)
 
     def __call__(self, Q, V, U):
         A = np.empty(V.shape)

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..batching import Shared, single, stack
+from ..batching import shared, single, stack
 from ..linalg import RowFactors
 from ..robot import reference_regressors
 from ..tasks import TaskRows
@@ -83,7 +83,7 @@ class _AdaptiveLaw:
 
     def __init__(self, controllers):
         models = [c.model for c in controllers]
-        self._reference = Shared([c.trajectory for c in controllers])
+        self._reference = shared([c.trajectory for c in controllers])
         self._alpha = stack(controllers, "alpha")
         self._K_d = stack(controllers, "K_d")
         self._minus_Gamma = stack(controllers, "_minus_Gamma")
@@ -100,10 +100,10 @@ class _AdaptiveLaw:
         J, J_dot, failed = (
             (*self._kinematics(Q, V), {}) if Q.ndim == 1 else self._tasks.kinematics(Q, V)
         )
-        factors = RowFactors(J, Q, self._rcond_min)
+        factors = RowFactors(J, Q, self._rcond_min, "J", failed)
         v_r = factors.solve(X_r)  # (7)
         a_r = factors.solve(X_r_dot - np.matvec(J_dot, v_r))  # time derivative of (7)
-        return v_r, a_r, {**factors.failures, **failed}
+        return v_r, a_r, factors.failures
 
     def __call__(self, t, Q, V, X, Xdot, Z):
         v_r, a_r, failures = self.reference(t, Q, V, X, Xdot)

@@ -89,11 +89,11 @@ class _BoundaryLayerLaw:
         rows = self._rows
         x_d, xdot_d, xddot_d = rows.reference(t)
         J_hat, J_hat_dot, failed = rows.kinematics(Q, V)
-        factors = RowFactors(J_hat, Q, rows.rcond_min, "Ĵ")
+        factors = RowFactors(J_hat, Q, rows.rcond_min, "Ĵ", failed)
         v_r = factors.solve(xdot_d - self._lam * (X - x_d))  # (B1)
         a_r = factors.solve(xddot_d - self._lam * (Xdot - xdot_d) - np.matvec(J_hat_dot, v_r))
         s = V - v_r  # (B2)
         model = np.matvec(reference_regressors(rows.robots, Q, V, v_r, a_r), self._theta)
         k = self._eta + self._beta * np.abs(model)  # (B4)
         U = model - self._K_D * s - k * np.clip(s / self._phi, -1.0, 1.0)  # (B3)
-        return U, rows.no_state(), {**factors.failures, **failed}
+        return U, rows.no_state(), factors.failures

@@ -90,7 +90,7 @@ class _JointLaw:
         rows = self._rows
         x_d, xdot_d, _ = rows.reference(t)
         x_hat, J_hat, failed = rows.measure(Z)  # the estimate at q_d
-        factors = RowFactors(J_hat, Z, rows.rcond_min, "Ĵ")
+        factors = RowFactors(J_hat, Z, rows.rcond_min, "Ĵ", failed)
         qdot_d = factors.solve(xdot_d + self._k_ik * (x_d - x_hat))  # resolved rate, CLIK
         U = self._K_p * (Z - Q) + self._K_d * (qdot_d - V) + rows.each("_gravity", Q)
-        return U, qdot_d, {**factors.failures, **failed}
+        return U, qdot_d, factors.failures

@@ -63,7 +63,7 @@ class _OperationalLaw:
         x_d, xdot_d, xddot_d = rows.reference(t)
         a_task = xddot_d - self._K_v * (Xdot - xdot_d) - self._K_p * (X - x_d)  # (O2)
         J_hat, J_hat_dot, failed = rows.kinematics(Q, V)
-        factors = RowFactors(J_hat, Q, rows.rcond_min, "Ĵ")
+        factors = RowFactors(J_hat, Q, rows.rcond_min, "Ĵ", failed)
         A = factors.solve(a_task - np.matvec(J_hat_dot, V))
         U = rows.each("_rnea", Q, V, A)  # (O1), (O3): Ĥ a + Ĉ q̇ + ĝ
-        return U, rows.no_state(), {**factors.failures, **failed}
+        return U, rows.no_state(), factors.failures

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..batching import ExactRepr, Shared, key, single, stack
+from ..batching import ExactRepr, key, shared, single, stack
 from ..linalg import RowFactors
 from ..tasks import TaskRows
 from .gains import check_schedule, diagonal_gain, positive_scalar
@@ -154,8 +154,8 @@ class _SlidingLaw:
 
     def __init__(self, controllers):
         self._estimates = [c.estimate for c in controllers]
-        self._reference = Shared([c.trajectory for c in controllers])
-        self._alpha = Shared([c.alpha for c in controllers])
+        self._reference = shared([c.trajectory for c in controllers])
+        self._alpha = shared([c.alpha for c in controllers])
         self._minus_K_d = stack(controllers, "_minus_K_d")
         self._gamma_p = stack(controllers, "gamma_p")
         kappa = stack(controllers, "kappa")
@@ -176,11 +176,11 @@ class _SlidingLaw:
         # S_e = ẋ − ẋ_d + α₂Δx − S_d (two operations fewer on the hot path)
         X_r = Xdot - S_e - self._gamma_p * Z[..., :m]
         J_hat, failed = (self._jacobian(Q), {}) if Q.ndim == 1 else self._tasks.jacobian(Q)
-        factors = RowFactors(J_hat, Q, self._rcond_min, "Ĵ")
+        factors = RowFactors(J_hat, Q, self._rcond_min, "Ĵ", failed)
         S_r = V - factors.solve(X_r)  # (12), (14): Ŝ_r2 = q̇ − Ĵ⁻¹ Ẋ_r2
         if self._signs is None:
             sigma_dot = self._sign(S_e)  # (13): σ̇ = sgn(S_e)
         else:
             sigma_dot = np.array([s(S_e[b]) for b, s in enumerate(self._signs)])
         zdot = np.concatenate((sigma_dot, self._zero), axis=-1)
-        return self._minus_K_d * S_r, zdot, {**factors.failures, **failed}  # (17)
+        return self._minus_K_d * S_r, zdot, factors.failures  # (17)

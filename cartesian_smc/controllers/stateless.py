@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..batching import Shared, single, stack
+from ..batching import shared, single, stack
 from ..tasks import TaskRows
 from .gains import diagonal_gain
 
@@ -58,7 +58,7 @@ class EstimateRows:
 
     def __init__(self, controllers):
         self.robots = [c.estimate for c in controllers]
-        self.reference = Shared([c.trajectory for c in controllers])
+        self.reference = shared([c.trajectory for c in controllers])
         self.rcond_min = stack(self.robots, "rcond_min")
         self._first = self.robots[0]
         self._tasks = TaskRows([r.task for r in self.robots])
