@@ -449,6 +449,27 @@ class Robot:
         )
         return hashlib.sha1("|".join(parts).encode()).hexdigest()[:16]
 
+    def exact_key(self) -> tuple:
+        """Everything the kinematics, the task and the dynamics depend on, exactly (no rounding).
+
+        Two robots with equal keys give the same numbers from every method; batches
+        share Pinocchio work between them (``ModelPool``, a workspace check).
+        """
+        model = self.model
+        joints = range(1, model.njoints)
+        return (
+            tuple(model.joints[j].shortname() for j in joints),
+            tuple(model.jointPlacements[j].homogeneous.tobytes() for j in joints),
+            model.frames[self.frame_id].placement.homogeneous.tobytes(),
+            self.theta.tobytes(),
+            np.asarray(model.gravity.linear).tobytes(),
+            np.asarray(model.armature).tobytes(),
+            self.task.kind,
+            self.task.axes.tobytes(),
+            self.task.reference.tobytes() if self.task.kind == "pose" else b"",
+            self.rcond_min,
+        )
+
     def __repr__(self) -> str:
         return (
             f"Robot({self.name!r}, n={self.n}, frame={self.frame!r}, task={self.task.kind!r}, "

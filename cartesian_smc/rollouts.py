@@ -82,34 +82,17 @@ def batch_group(plant, controller) -> tuple:
     )
 
 
-def _dynamics_key(plant) -> tuple:
-    """Plants with equal keys have the same forward dynamics (one ``ModelPool`` serves them)."""
-    model = plant.model
-    return (
-        plant.fingerprint,
-        plant.theta.tobytes(),
-        np.asarray(model.gravity.linear).tobytes(),
-        np.asarray(model.armature).tobytes(),
-    )
-
-
 class _Dynamics:
     """q̈ = ABA(q, q̇, u) of each row's plant: batched where plants share a model."""
 
     def __init__(self, plants):
         groups = {}
         for row, plant in enumerate(plants):
-            groups.setdefault(_dynamics_key(plant), []).append(row)
+            groups.setdefault(plant.exact_key(), []).append(row)
         self._groups = [
             (np.array(rows), pin.ModelPool(plants[rows[0]].model, 1)) for rows in groups.values()
         ]
         self._whole = len(self._groups) == 1
-        self._model, self._data = plants[0].model, plants[0].data
-
-    def one(self, q, v, u):
-        """q̈ of a single row: ABA in the WORLD convention, which is what ``abaInParallel``
-        runs, so that a row's numbers are the batch's (Python's ``aba`` defaults to LOCAL)."""
-        return pin.aba(self._model, self._data, q, v, u, _WORLD)
 
     def __call__(self, Q, V, U):
         A = np.empty(V.shape)
@@ -148,7 +131,13 @@ def loop(plants, controllers, failed=None):
     law = law_of(controllers)
     failed = {} if failed is None else failed
     if len(plants) == 1:
-        measure, aba = plants[0]._position_jacobian, _Dynamics(plants).one
+        model, data = plants[0].model, plants[0].data
+        measure = plants[0]._position_jacobian
+
+        def aba(q, v, u):
+            """ABA in the WORLD convention, which ``abaInParallel`` runs, so that a run's
+            numbers are a batch row's (Python's ``aba`` defaults to LOCAL)."""
+            return pin.aba(model, data, q, v, u, _WORLD)
 
         def f(t, s):
             q, v, z = s[:nq], s[nq : nq + n], s[nq + n :]

@@ -492,14 +492,7 @@ def _workspace_key(robot, trajectory, duration, q0, samples, tol, max_iter):
     path = key(trajectory)
     if isinstance(path, int):  # an identity: nothing to share
         return None
-    model = robot.model
-    arm = [model.joints[j].shortname() for j in range(1, model.njoints)]
-    arm += [model.jointPlacements[j].homogeneous.tobytes() for j in range(1, model.njoints)]
-    arm += [model.frames[robot.frame_id].placement.homogeneous.tobytes()]
-    arm += [robot.task.kind, robot.task.axes.tobytes(), robot.rcond_min]
-    if robot.task.kind == "pose":
-        arm.append(robot.task.reference.tobytes())
-    return (tuple(arm), path, float(duration), q0.tobytes(), samples, tol, max_iter)
+    return (robot.exact_key(), path, float(duration), q0.tobytes(), samples, tol, max_iter)
 
 
 def _check_workspace(robot, trajectory, duration, q, samples, tol, max_iter):
