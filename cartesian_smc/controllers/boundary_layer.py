@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..batching import single, stack
+from ..batching import stack
 from ..linalg import RowFactors
 from ..robot import reference_regressors
 from .gains import diagonal_gain, positive_scalar
@@ -62,10 +62,6 @@ class BoundaryLayerSMC(Stateless):
         self.phi = positive_scalar("phi", phi)
         self._theta = estimate.theta  # Θ̂, fixed: this controller does not adapt
         self._law = self.batch([self])
-
-    def torque(self, t, q, v, x, xdot, z):
-        """u of (B3) and no state derivative, from the batched law with one row."""
-        return single(self._law, t, q, v, x, xdot, z)
 
     @staticmethod
     def batch(controllers):

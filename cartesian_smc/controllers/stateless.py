@@ -22,6 +22,10 @@ class Stateless:
         """z(0): empty, shape (0,)."""
         return self._zero
 
+    def torque(self, t, q, v, x, xdot, z):
+        """u and ż = () from the subclass's batched law (``self._law``) with one row."""
+        return single(self._law, t, q, v, x, xdot, z)
+
 
 class TaskPD(Stateless):
     """A stateless controller on the estimated robot with task gains K_p, K_v (shape (m,)).
@@ -41,10 +45,6 @@ class TaskPD(Stateless):
         self.K_p = diagonal_gain("K_p", K_p, estimate.m)
         self.K_v = diagonal_gain("K_v", K_v, estimate.m)
         self._law = self.batch([self])
-
-    def torque(self, t, q, v, x, xdot, z):
-        """u and ż = () from the batched law with one row."""
-        return single(self._law, t, q, v, x, xdot, z)
 
 
 class EstimateRows:
