@@ -9,9 +9,6 @@ what the laws share; each helper built for one row returns unbatched values:
 * :class:`Shared` (through :func:`shared`) evaluates per-run functions of time
   (trajectories, gain schedules) once per distinct function and gathers the rows;
 * :func:`stack` stacks a per-run attribute into an array of shape (B, ...);
-* :func:`rows` evaluates a per-run Pinocchio quantity (a Jacobian, a
-  regressor) row by row into one array: Pinocchio has no batched kinematics,
-  so this loop is the floor a batched law cannot go below;
 * :class:`RowLaw` runs, row by row, a controller that has no batched law.
 
 A law's evaluation ``law(t, Q, V, X, Xdot, Z) -> (U, Zdot, failures)`` takes
@@ -25,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["ExactRepr", "Shared", "shared", "key", "stack", "rows", "RowLaw", "single"]
+__all__ = ["ExactRepr", "Shared", "shared", "key", "stack", "RowLaw", "single"]
 
 
 def key(function):
@@ -85,21 +82,6 @@ def stack(objects, attribute: str) -> np.ndarray:
         value = values[0]
         return float(value) if np.ndim(value) == 0 else np.asarray(value, dtype=float)
     return np.array(values, dtype=float)
-
-
-def rows(functions, *arrays):
-    """``functions[b](*(a[b] for a in arrays))`` for every row b, stacked.
-
-    Each function returns an array or a tuple of arrays; so does ``rows``,
-    with a first axis of length B.  A single function takes the arrays
-    unbatched: ``functions[0](*arrays)``.
-    """
-    if len(functions) == 1:
-        return functions[0](*arrays)
-    values = [f(*(a[b] for a in arrays)) for b, f in enumerate(functions)]
-    if isinstance(values[0], tuple):
-        return tuple(np.array(part) for part in zip(*values, strict=True))
-    return np.array(values)
 
 
 class RowLaw:

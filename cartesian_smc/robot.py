@@ -56,6 +56,8 @@ from .tasks import PoseTask, PositionTask
 
 __all__ = ["Robot", "ParameterError", "STANDARD_GRAVITY", "check_parameter_error"]
 
+_WORLD = pin.Convention.WORLD
+
 #: Standard gravity (m/s²).
 STANDARD_GRAVITY = 9.80665
 
@@ -639,12 +641,17 @@ class Robot:
 
     @_checked("q", "v", "u")
     def aba(self, q, v, u) -> np.ndarray:
-        """Forward dynamics q̈ = H⁻¹(u − C q̇ − g) (rad/s²), by ABA."""
-        return pin.aba(self.model, self.data, q, v, u)
+        """Forward dynamics q̈ = H⁻¹(u − C q̇ − g) (rad/s²), by ABA.
+
+        In Pinocchio's WORLD convention, the one its ``abaInParallel`` runs, so that
+        one run and a row of a batch (:mod:`cartesian_smc.rollouts`) give the same
+        numbers (Python's ``aba`` defaults to LOCAL; the two differ by rounding).
+        """
+        return self._aba(q, v, u)
 
     def _aba(self, q, v, u):
-        """Unchecked forward dynamics."""
-        return pin.aba(self.model, self.data, q, v, u)
+        """Unchecked forward dynamics (see :meth:`aba`)."""
+        return pin.aba(self.model, self.data, q, v, u, _WORLD)
 
     def _rnea(self, q, v, a):
         """Unchecked inverse dynamics."""

@@ -48,8 +48,6 @@ __all__ = [
 #: Joint speed (rad/s) beyond which a run is declared diverged.
 MAX_SPEED = 1e3
 
-_WORLD = pin.Convention.WORLD
-
 
 class Run(NamedTuple):
     """One run of a batch: what :func:`~cartesian_smc.simulator.simulate` takes."""
@@ -131,13 +129,7 @@ def loop(plants, controllers, failed=None):
     law = law_of(controllers)
     failed = {} if failed is None else failed
     if len(plants) == 1:
-        model, data = plants[0].model, plants[0].data
-        measure = plants[0]._position_jacobian
-
-        def aba(q, v, u):
-            """ABA in the WORLD convention, which ``abaInParallel`` runs, so that a run's
-            numbers are a batch row's (Python's ``aba`` defaults to LOCAL)."""
-            return pin.aba(model, data, q, v, u, _WORLD)
+        measure, aba = plants[0]._position_jacobian, plants[0]._aba  # WORLD, as a batch's
 
         def f(t, s):
             q, v, z = s[:nq], s[nq : nq + n], s[nq + n :]
