@@ -81,8 +81,12 @@ def controller_costs(robots, controllers, repeats: int = 7, number: int = 50) ->
     return costs
 
 
-def compare(points, out, *, workers=None, scheduler=None, progress=False, costs=True):
+def compare(points, out, *, workers=None, scheduler=None, progress=False, costs=True, pool=None):
     """Run a comparison into ``out`` and write its table, ranking and figure.
+
+    ``workers``, ``scheduler``, ``progress`` and ``pool`` are those of
+    :func:`~cartesian_smc.sweep.sweep`; ``costs`` also times each controller
+    (:func:`controller_costs`).
 
     Returns
     -------
@@ -90,7 +94,9 @@ def compare(points, out, *, workers=None, scheduler=None, progress=False, costs=
         One row per run, with ``robot``, ``gravity`` and ``cost_us`` added.
     """
     out = Path(out)
-    frame = sweep(points, out / "runs", workers=workers, scheduler=scheduler, progress=progress)
+    frame = sweep(
+        points, out / "runs", workers=workers, scheduler=scheduler, progress=progress, pool=pool
+    )
     frame["robot"] = [p.scenario.robot for p in points]
     frame["gravity"] = [p.scenario.gravity for p in points]
     robots = list(dict.fromkeys(frame["robot"]))

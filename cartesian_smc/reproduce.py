@@ -28,6 +28,8 @@ from __future__ import annotations
 
 import math
 import time
+from concurrent.futures import Future
+from contextlib import nullcontext
 from pathlib import Path
 
 from .experiments import PAPER_GAINS, build, paper_experiments, run_batch
@@ -89,25 +91,48 @@ AMBIGUITIES = {
 _RUNS = ("case1", "case2", "tbg", "case2_tuned", "tbg_tuned")
 
 
-def _parallel_map(fn, items, workers: int) -> list:
-    """``[fn(i) for i in items]``, in ``workers`` processes when that helps; in order."""
-    items = list(items)
-    if workers <= 1 or len(items) < 2:
+def _pool(workers: int):
+    """One worker pool for the whole of :func:`reproduce` (none for ``workers`` ≤ 1).
+
+    The modules every phase needs are imported first, so that the workers,
+    forked from this process, do not import them once each.
+    """
+    import scipy.signal  # noqa: F401 - the metrics' filters (ripple)
+
+    from . import plots  # noqa: F401 - matplotlib
+
+    return worker_pool(workers) if workers > 1 else nullcontext()
+
+
+def _submit(pool, fn, items) -> list:
+    """``fn(i)`` for each item: futures in ``pool``, or the values themselves without one."""
+    if pool is None:
         return [fn(i) for i in items]
-    with worker_pool(min(workers, len(items))) as pool:
-        return list(pool.map(fn, items))
+    return [pool.submit(fn, i) for i in items]
 
 
-def run_many(scenarios, workers: int = 2):
+def _gather(started) -> list:
+    """The values of what :func:`_submit` started, in order."""
+    return [s.result() if isinstance(s, Future) else s for s in started]
+
+
+def run_many(scenarios, workers: int = 2, pool=None):
     """Run scenarios batched in lockstep, split over ``workers`` processes; results in order.
 
-    Alike scenarios (same controller) share a batch; a run that fails raises its error.
+    Alike scenarios (same controller) share a batch; a run that fails raises its
+    error.  With ``pool`` (from :func:`~cartesian_smc.processes.worker_pool`) the
+    batches run there, and ``workers`` only sets how many parts they are cut into.
     """
     scenarios = list(scenarios)
     order = sorted(range(len(scenarios)), key=lambda i: scenarios[i].controller)
     size = math.ceil(len(order) / max(1, min(workers, len(order))))
     parts = [order[k : k + size] for k in range(0, len(order), size)]
-    done = _parallel_map(run_batch, [[scenarios[i] for i in part] for part in parts], workers)
+    batches = [[scenarios[i] for i in part] for part in parts]
+    if pool is None and workers > 1 and len(batches) > 1:
+        with worker_pool(len(batches)) as own:
+            done = _gather(_submit(own, run_batch, batches))
+    else:
+        done = _gather(_submit(pool, run_batch, batches))
     results = [None] * len(scenarios)
     for part, outcomes in zip(parts, done, strict=True):
         for i, outcome in zip(part, outcomes, strict=True):
@@ -266,52 +291,58 @@ def reproduce(
         check_folder(studies, out / "studies")
         check_folder(comparisons, out / "compare" / "runs")
     written, timing = [], {}
-    start = time.perf_counter()
-    scenarios = {(k, g): s for g in READINGS for k, s in _scenarios(g).items()}
-    log(f"running the {len(scenarios)} experiments ({len(READINGS)} gravity readings) ...")
-    results = dict(zip(scenarios, run_many(scenarios.values(), workers), strict=True))
-    timing["simulation_s"] = time.perf_counter() - start
-    for (name, reading), result in results.items():
-        written.append(result.save(out / f"{name}_{reading}.npz"))
+    frame = comparison = ambiguity_rows = None
+    with _pool(workers) as pool:
+        start = time.perf_counter()
+        scenarios = {(k, g): s for g in READINGS for k, s in _scenarios(g).items()}
+        log(f"running the {len(scenarios)} experiments ({len(READINGS)} gravity readings) ...")
+        results = dict(zip(scenarios, run_many(scenarios.values(), workers, pool), strict=True))
+        timing["simulation_s"] = time.perf_counter() - start
+        for (name, reading), result in results.items():
+            written.append(result.save(out / f"{name}_{reading}.npz"))
 
-    start = time.perf_counter()
-    jobs = [j for g in READINGS for j in _figure_jobs(out, results, g, animations)]
-    log(f"drawing {len(jobs)} figures and animations ...")
-    done = _parallel_map(_draw, jobs, workers)
-    written += [path for path, _ in done]
-    timing["drawing_s"] = time.perf_counter() - start
-    for path, seconds in done:
-        key = "animations_cpu_s" if path.suffix == ".html" else "figures_cpu_s"
-        timing[key] = timing.get(key, 0.0) + seconds
+        # The drawings run in the pool while this process goes on to the studies.
+        drawing_start = time.perf_counter()
+        jobs = [j for g in READINGS for j in _figure_jobs(out, results, g, animations)]
+        log(f"drawing {len(jobs)} figures and animations (alongside what follows) ...")
+        drawings = _submit(pool, _draw, jobs)
 
-    summary, diagnostics = {}, {}
-    for (name, reading), r in results.items():
-        key = f"{name}_{reading}"
-        summary[key] = summarize(r)
-        if name != "case1":
-            controller = build(scenarios[(name, reading)])[1]
-            diagnostics[(name, reading)] = sliding_diagnostics(controller, r)
-            summary[key]["sliding"] = diagnostics[(name, reading)]
-    frame = comparison = None
-    if robustness:
-        start = time.perf_counter()
-        log(f"running the studies: {len(studies)} runs into {out / 'studies'} ...")
-        frame = sweep(studies, out / "studies", workers=workers, progress=progress)
-        written.append(out / "studies" / "rows.csv")
-        uniform = frame[frame["param_error"].notna() & ~frame["name"].str.startswith("seeds")]
-        written += sweep_figures(uniform, ["param_error"], out / "studies")
-        timing["studies_s"] = time.perf_counter() - start
-        start = time.perf_counter()
-        log(f"comparing the {len(ALL_CONTROLLERS)} controllers: {len(comparisons)} runs ...")
-        comparison = compare(comparisons, out / "compare", workers=workers, costs=False)
-        written += [out / "compare" / name for name in ("compare.csv", "compare.md",
-                                                       "compare.png")]
-        timing["compare_s"] = time.perf_counter() - start
-    ambiguity_rows = None
-    if ambiguities:
-        start = time.perf_counter()
-        ambiguity_rows = _ambiguity_study(workers, log)
-        timing["ambiguities_s"] = time.perf_counter() - start
+        summary, diagnostics = {}, {}
+        for (name, reading), r in results.items():
+            key = f"{name}_{reading}"
+            summary[key] = summarize(r)
+            if name != "case1":
+                controller = build(scenarios[(name, reading)])[1]
+                diagnostics[(name, reading)] = sliding_diagnostics(controller, r)
+                summary[key]["sliding"] = diagnostics[(name, reading)]
+        if robustness:
+            start = time.perf_counter()
+            log(f"running the studies: {len(studies)} runs into {out / 'studies'} ...")
+            frame = sweep(
+                studies, out / "studies", workers=workers, progress=progress, pool=pool
+            )
+            written.append(out / "studies" / "rows.csv")
+            uniform = frame[frame["param_error"].notna() & ~frame["name"].str.startswith("seeds")]
+            written += sweep_figures(uniform, ["param_error"], out / "studies")
+            timing["studies_s"] = time.perf_counter() - start
+            start = time.perf_counter()
+            log(f"comparing the {len(ALL_CONTROLLERS)} controllers: {len(comparisons)} runs ...")
+            comparison = compare(
+                comparisons, out / "compare", workers=workers, costs=False, pool=pool
+            )
+            written += [out / "compare" / name for name in ("compare.csv", "compare.md",
+                                                           "compare.png")]
+            timing["compare_s"] = time.perf_counter() - start
+        if ambiguities:
+            start = time.perf_counter()
+            ambiguity_rows = _ambiguity_study(workers, pool, log)
+            timing["ambiguities_s"] = time.perf_counter() - start
+        done = _gather(drawings)
+        written += [path for path, _ in done]
+        timing["drawings_done_s"] = time.perf_counter() - drawing_start
+        for path, seconds in done:
+            key = "animations_cpu_s" if path.suffix == ".html" else "figures_cpu_s"
+            timing[key] = timing.get(key, 0.0) + seconds
     payload = {
         "runs": summary,
         "scenarios": {f"{n}_{g}": s.as_dict() for (n, g), s in scenarios.items()},
@@ -326,13 +357,14 @@ def reproduce(
     return written
 
 
-def _ambiguity_study(workers, log):
+def _ambiguity_study(workers, pool, log):
     """Verdicts of the four claims under each other reading, for both gravity readings."""
     rows = []
     for label, changes in AMBIGUITIES.items():
         for reading in READINGS:
             scenarios = _scenarios(reading, changes)
-            results = dict(zip(scenarios, run_many(scenarios.values(), workers), strict=True))
+            runs = run_many(scenarios.values(), workers, pool)
+            results = dict(zip(scenarios, runs, strict=True))
             paper, tuned = _verdicts(results)
             rows.append((f"{label}, {READINGS[reading]}", paper, tuned))
             log(f"ambiguity: {label}, {reading}: " + ", ".join(c.verdict for c in paper))

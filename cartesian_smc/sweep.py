@@ -454,19 +454,27 @@ def chunks(points, workers: int, batch_size: int = BATCH_SIZE) -> list:
     return sorted(batches, key=lambda b: -sum(_cost(p) for p in b))
 
 
-def _local(points, workers):
+def _local(points, workers, pool=None):
+    """Rows of the points as they finish: in this process, or in ``pool`` / a pool of its own."""
     batches = chunks(points, workers)
-    if workers <= 1:
+    if pool is None and workers <= 1:
         for batch in batches:
             yield from run_points(batch)
         return
-    with worker_pool(workers) as pool:
-        futures = [pool.submit(run_points, b) for b in batches]
-        try:
-            for future in as_completed(futures):
-                yield from future.result()
-        except BrokenProcessPool as exc:
-            raise SweepStoppedError(f"a local worker process died ({exc})") from None
+    if pool is None:
+        with worker_pool(workers) as own:
+            yield from _pooled(own, batches)
+    else:
+        yield from _pooled(pool, batches)
+
+
+def _pooled(pool, batches):
+    futures = [pool.submit(run_points, b) for b in batches]
+    try:
+        for future in as_completed(futures):
+            yield from future.result()
+    except BrokenProcessPool as exc:
+        raise SweepStoppedError(f"a local worker process died ({exc})") from None
 
 
 #: Seconds to wait for a Dask scheduler to answer.
@@ -757,6 +765,7 @@ def sweep(
     workers: int | None = None,
     scheduler: str | None = None,
     progress: bool = True,
+    pool=None,
 ):
     """Run the points of a sweep; return the table of rows (see the module docstring).
 
@@ -773,6 +782,10 @@ def sweep(
         Address of a Dask scheduler (``"tcp://host:8786"``) to run the points on.
     progress : bool, optional
         Show a progress bar (points done, rate, time left) on stderr.
+    pool : concurrent.futures.Executor, optional
+        A process pool to run the batches on, shared with other work (from
+        :func:`~cartesian_smc.processes.worker_pool`; it is left running);
+        ``workers`` then only sets how the points are cut into batches.
 
     Returns
     -------
@@ -791,7 +804,7 @@ def sweep(
         pending = [p for p in points if p.point_id not in done]
         workers = workers or os.cpu_count() or 1
         rows = []
-        runner = _dask(pending, scheduler) if scheduler else _local(pending, workers)
+        runner = _dask(pending, scheduler) if scheduler else _local(pending, workers, pool)
         with tqdm(
             total=len(points),
             initial=len(points) - len(pending),
