@@ -68,13 +68,13 @@ HLOG3_SERIES_BELOW = 1e-2
 
 
 def skew(w) -> np.ndarray:
-    """[w]×, the 3×3 matrix of the cross product w × ·; for w of shape (k, 3), shape (k, 3, 3)."""
-    if np.ndim(w) == 1:
-        return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
-    S = np.zeros((len(w), 3, 3))
-    S[:, 0, 1], S[:, 0, 2], S[:, 1, 2] = -w[:, 2], w[:, 1], -w[:, 0]
-    S[:, 1, 0], S[:, 2, 0], S[:, 2, 1] = w[:, 2], -w[:, 1], w[:, 0]
-    return S
+    """[w]×, the 3×3 matrix of the cross product w × ·; for w of shape (..., 3), (..., 3, 3)."""
+    return np.asarray(w)[..., _SKEW_INDEX] * _SKEW_SIGN
+
+
+# [w]×[i, k] = sign[i, k] · w[index[i, k]] (zero on the diagonal)
+_SKEW_INDEX = np.array([[0, 2, 1], [2, 0, 0], [1, 0, 0]])
+_SKEW_SIGN = np.array([[0.0, -1.0, 1.0], [1.0, 0.0, -1.0], [-1.0, 1.0, 0.0]])
 
 
 def hlog3(R_e, phi, w) -> np.ndarray:
@@ -397,8 +397,11 @@ class TaskRows:
 
 
 def along_axes(task, W):
-    """World vectors W (B, 3) or (B, 3, n) along a position task's axes, as :meth:`project`."""
-    if task._rows is not None:
-        return W[:, task._rows]
-    return np.matmul(task.axes, W) if W.ndim == 3 else np.matvec(task.axes, W)
+    """World vectors W (B, 3), or matrices W (..., 3, k), along a position task's axes.
+
+    The same numbers as :meth:`PositionTask.project` of each vector or matrix.
+    """
+    if W.ndim == 2:
+        return W[:, task._rows] if task._rows is not None else np.matvec(task.axes, W)
+    return W[..., task._rows, :] if task._rows is not None else np.matmul(task.axes, W)
 

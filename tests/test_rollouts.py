@@ -7,7 +7,7 @@ from cartesian_smc.batching import Shared, key
 from cartesian_smc.controllers import SlidingModeCartesian, TimeBaseGenerator
 from cartesian_smc.errors import SimulationError, SingularJacobianError
 from cartesian_smc.experiments import ALL_CONTROLLERS, Scenario, _runnable, build, run, run_batch
-from cartesian_smc.rollouts import law_of, simulate_batch
+from cartesian_smc.rollouts import Run, law_of, simulate_batch
 from cartesian_smc.sweep import Vary, chunks, concatenate, grid, run_point, run_points
 from cartesian_smc.tasks import TaskRows
 from cartesian_smc.trajectory import Circle, CustomTrajectory
@@ -181,3 +181,34 @@ def test_a_custom_sign_law_is_batched_row_by_row():
     _, Zdot, _ = law_of(controllers)(0.2, Q, V, X, 0 * X, Z)
     for b, c in enumerate(controllers):
         np.testing.assert_array_equal(Zdot[b], c.torque(0.2, Q[b], V[b], X[b], 0 * X[b], Z[b])[1])
+
+
+class _Damping:
+    """A user's controller with no batched law (u = −D q̇): a batch runs it row by row."""
+
+    name, n_state, state_labels = "user_damping", 0, []
+
+    def __init__(self, D):
+        self.D = D
+
+    def initial_state(self, q, v, x, xdot):
+        return np.zeros(0)
+
+    def torque(self, t, q, v, x, xdot, z):
+        if t > 0.05 and self.D < 0:
+            raise ValueError(f"negative damping {self.D}")
+        return -self.D * v, np.zeros(0)
+
+
+def test_a_controller_without_a_batched_law_runs_row_by_row_and_equals_its_runs_alone():
+    plant, _, trajectory = built = build(Scenario("case2"))
+    controllers = [_Damping(d) for d in (1.0, -1.0, 3.0)]
+    assert type(law_of(controllers)).__name__ == "RowLaw"
+    runs = [Run(plant, c, trajectory, built.q0, np.zeros(plant.n), {}) for c in controllers]
+    together = simulate_batch(runs, dt=1e-3, steps=100)
+    alone = [simulate_batch([r], dt=1e-3, steps=100)[0] for r in runs]
+    assert [type(o).__name__ for o in together] == ["Result", "ValueError", "Result"]
+    assert str(together[1]) == str(alone[1]) == "negative damping -1.0"
+    _same_result(together[0], alone[0])
+    _same_result(together[2], alone[2])
+    assert not np.array_equal(together[0].q, together[2].q)

@@ -33,11 +33,13 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from ..linalg import factor_checked, lu_solve
+from ..batching import shared, single, stack
+from ..linalg import RowFactors
+from ..robot import reference_regressors
 from ..tasks import along_axes, skew
 from .gains import diagonal_gain
 
-__all__ = ["AdaptiveJacobian", "LinkScales"]
+__all__ = ["AdaptiveJacobian", "LinkScales", "LinkRows"]
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -80,21 +82,59 @@ class LinkScales:
         J_terms, J_dot_terms : ndarray, shape (p, m, n)
             J = Σ θ_j J_terms[j];  d/dt J at fixed θ = Σ θ_j J_dot_terms[j].
         """
-        robot = self.robot
-        model, data = robot.model, robot.data
-        pin.computeJointJacobiansTimeVariation(model, data, q, v)
-        R = np.array([data.oMi[parent].rotation for parent in self.parents])
-        Jw = np.array([pin.getJointJacobian(model, data, p, _LWA)[3:] for p in self.parents])
-        dJw = np.array(
-            [pin.getJointJacobianTimeVariation(model, data, p, _LWA)[3:] for p in self.parents]
-        )
-        c = np.matvec(R, self._translations)  # c_j = R_parent t̂_j, shape (p, 3)
+        return tuple(a[0] for a in LinkRows([self]).terms(q[None], v[None]))
+
+
+class LinkRows:
+    """The :class:`LinkScales` of every row of a batch (one row each).
+
+    Parameters
+    ----------
+    scales : list of LinkScales
+        One per row, with the same p, on robots of the same nv and task axes.
+    """
+
+    def __init__(self, scales):
+        self._calls = [(s.robot.model, s.robot.data, s.parents) for s in scales]
+        self._translations = np.array([s._translations for s in scales])  # t̂_j, (B, p, 3)
+        self._task = scales[0].robot.task
+        self._p, self._n = scales[0].p, scales[0].robot.n
+
+    def terms(self, Q, V):
+        """:meth:`LinkScales.terms` of every row, from one kinematics pass of each.
+
+        Parameters
+        ----------
+        Q, V : ndarray, shape (B, n)
+            q (rad), q̇ (rad/s) per row.
+
+        Returns
+        -------
+        Y_k : ndarray, shape (B, m, p)
+        J_terms, J_dot_terms : ndarray, shape (B, p, m, n)
+        """
+        rotations, jacobians = [], []  # per parent: R, then J_ω and its time variation
+        for (model, data, parents), q, v in zip(self._calls, Q, V, strict=True):
+            pin.computeJointJacobiansTimeVariation(model, data, q, v)
+            for p in parents:
+                rotations.append(data.oMi[p].rotation)
+                jacobians.append(pin.getJointJacobian(model, data, p, _LWA)[3:])
+                jacobians.append(pin.getJointJacobianTimeVariation(model, data, p, _LWA)[3:])
+        B, p = len(Q), self._p
+        R = np.array(rotations).reshape(B, p, 3, 3)
+        W = np.array(jacobians).reshape(B, p, 2, 3, self._n)
+        Jw, dJw = W[:, :, 0], W[:, :, 1]
+        c = np.matvec(R, self._translations)  # c_j = R_parent t̂_j, shape (B, p, 3)
         S = skew(c)
-        c_dot = np.matvec(skew(np.matvec(Jw, v)), c)  # ċ_j = ω_parent × c_j
+        c_dot = -np.matvec(S, np.matvec(Jw, V[:, None]))  # ċ_j = ω_parent × c_j
         J_terms = -S @ Jw  # ∂ẋ/∂q̇ of parameter j: −[c_j]× J_ω
         dJ_terms = -skew(c_dot) @ Jw - S @ dJw
-        task = robot.task
-        return task.project(c_dot.T), along_axes(task, J_terms), along_axes(task, dJ_terms)
+        task = self._task
+        return (
+            along_axes(task, np.swapaxes(c_dot, 1, 2)),
+            along_axes(task, J_terms),
+            along_axes(task, dJ_terms),
+        )
 
 
 class AdaptiveJacobian:
@@ -134,32 +174,63 @@ class AdaptiveJacobian:
         self._p = estimate.n_parameters
         self.n_state = self._p + self.scales.p
         self.state_labels = [f"theta_hat[{i}]" for i in range(self._p)] + self.scales.labels
+        self._law = _AdaptiveJacobianLaw([self])
 
     def initial_state(self, q, v, x, xdot) -> np.ndarray:
         """z(0) = (Θ̂ of the estimate, θ̂_k = 1)."""
         return np.concatenate((self.estimate.theta, np.ones(self.scales.p)))
 
     def torque(self, t, q, v, x, xdot, z):
-        """u and ż = (θ̂̇_d, θ̂̇_k) of the module docstring (``xdot`` is not used: estimated)."""
-        est = self.estimate
-        theta_d, theta_k = z[: self._p], z[self._p :]
-        x_d, xdot_d, xddot_d = self.trajectory(t)
-        Y_k, J_terms, dJ_terms = self.scales.terms(q, v)
-        dx = x - x_d
-        dxdot_hat = Y_k.dot(theta_k) - xdot_d  # (A1)
-        theta_k_dot = self.L_k * Y_k.T.dot(self.K_v * (dxdot_hat + self.alpha * dx))  # (A5)
-        shape, flat, dflat = (
-            J_terms.shape[1:],
-            J_terms.reshape(self.scales.p, -1),
-            dJ_terms.reshape(self.scales.p, -1),
+        """u and ż = (θ̂̇_d, θ̂̇_k) of the module docstring, from the batched law with one row.
+
+        ``xdot`` is not used: the law estimates ẋ from its adapted kinematics.
+        """
+        return single(self._law, t, q, v, x, xdot, z)
+
+    @staticmethod
+    def batch(controllers):
+        """The batched law of several controllers of this class (see :mod:`..batching`)."""
+        return _AdaptiveJacobianLaw(controllers)
+
+
+class _AdaptiveJacobianLaw:
+    """(A1)–(A5) for B controllers at once (rows may differ in every gain and estimate)."""
+
+    def __init__(self, controllers):
+        self._estimates = [c.estimate for c in controllers]
+        self._links = LinkRows([c.scales for c in controllers])
+        self._reference = shared([c.trajectory for c in controllers])
+        self._p = controllers[0]._p
+        self._alpha, self._K = stack(controllers, "alpha"), stack(controllers, "K")
+        self._K_p, self._K_v = stack(controllers, "K_p"), stack(controllers, "K_v")
+        self._L_d, self._L_k = stack(controllers, "L_d"), stack(controllers, "L_k")
+        self._rcond_min = stack(self._estimates, "rcond_min")
+
+    def _terms(self, Q, V):
+        """(Y_k, J_terms, J̇_terms) of the rows; unbatched for a single run."""
+        if Q.ndim == 1:
+            return tuple(a[0] for a in self._links.terms(Q[None], V[None]))
+        return self._links.terms(Q, V)
+
+    def __call__(self, t, Q, V, X, Xdot, Z):
+        p = self._p
+        theta_d, theta_k = Z[..., :p], Z[..., p:]
+        x_d, xdot_d, xddot_d = self._reference(t)
+        Y_k, J_terms, dJ_terms = self._terms(Q, V)
+        dx = X - x_d
+        dxdot_hat = np.matvec(Y_k, theta_k) - xdot_d  # (A1)
+        alpha, K_v = self._alpha, self._K_v
+        theta_k_dot = self._L_k * np.vecmat(K_v * (dxdot_hat + alpha * dx), Y_k)  # (A5)
+        J_hat = np.einsum("...j,...jmn->...mn", theta_k, J_terms)  # Ĵ = Σ θ̂_j J_j
+        J_hat_dot = np.einsum("...j,...jmn->...mn", theta_k_dot, J_terms) + np.einsum(
+            "...j,...jmn->...mn", theta_k, dJ_terms
         )
-        J_hat = (theta_k @ flat).reshape(shape)  # Ĵ = Σ θ̂_j J_j
-        J_hat_dot = (theta_k_dot @ flat + theta_k @ dflat).reshape(shape)
-        lu = factor_checked(J_hat, q, est.rcond_min, "Ĵ")
-        v_r = lu_solve(lu, xdot_d - self.alpha * dx)  # (A2), (A3)
-        a_r = lu_solve(lu, xddot_d - self.alpha * dxdot_hat - J_hat_dot.dot(v_r))
-        s = v - v_r
-        Y_d = est._reference_regressor(q, v, v_r, a_r)
-        feedback = J_hat.T.dot(self.K_v * dxdot_hat + self.K_p * dx)
-        u = Y_d.dot(theta_d) - self.K * s - feedback  # (A4)
-        return u, np.concatenate((-self.L_d * s.dot(Y_d), theta_k_dot))  # (A5)
+        factors = RowFactors(J_hat, Q, self._rcond_min, "Ĵ")
+        v_r = factors.solve(xdot_d - alpha * dx)  # (A2), (A3)
+        a_r = factors.solve(xddot_d - alpha * dxdot_hat - np.matvec(J_hat_dot, v_r))
+        s = V - v_r
+        Y_d = reference_regressors(self._estimates, Q, V, v_r, a_r)
+        feedback = np.vecmat(K_v * dxdot_hat + self._K_p * dx, J_hat)  # Ĵᵀ(K_v Δẋ̂ + K_p Δx)
+        U = np.matvec(Y_d, theta_d) - self._K * s - feedback  # (A4)
+        Zdot = np.concatenate((-self._L_d * np.vecmat(s, Y_d), theta_k_dot), axis=-1)  # (A5)
+        return U, Zdot, factors.failures
