@@ -14,6 +14,9 @@ from cartesian_smc.cli import main
 from cartesian_smc.errors import SweepStoppedError
 from cartesian_smc.sweep import (
     FIELDS,
+    Vary,
+    batch_cost,
+    chunks,
     concatenate,
     grid,
     load,
@@ -223,3 +226,24 @@ def test_monte_carlo_on_the_command_line_is_seeded(tmp_path, capsys):
     assert a["noise_q"].nunique() == 3 and a["seed"].tolist() == [5, 6, 7]
     assert main([*args, "--vary", "period=2", "--out", str(tmp_path / "c")]) == 2
     assert "not both" in capsys.readouterr().err
+
+
+def test_chunks_cut_alike_points_into_batches_of_about_equal_cost():
+    """Every point once, alike points next to each other; a multiple of the workers' count
+    of batches, costliest first, the costliest within 10 % of the mean (measured: 0.6 % for
+    2 workers, 6 % for 3); at most batch_size points each."""
+    points = concatenate(
+        grid(["case1"], [Vary("Gamma", tuple(np.linspace(0.1, 1.0, 30)))]),
+        grid(["case2", "tbg"], [Vary("gamma_p", tuple(np.linspace(1.0, 10.0, 40)))]),
+    )
+    for workers in (1, 2, 3):
+        batches = chunks(points, workers)
+        assert sorted(p.index for b in batches for p in b) == list(range(len(points)))
+        assert len(batches) % workers == 0 and len(batches) >= 2 * workers
+        assert all(len({p.controller for p in b}) <= 2 for b in batches)
+        costs = [batch_cost(b) for b in batches]
+        assert costs == sorted(costs, reverse=True)
+        if workers > 1:
+            assert max(costs) < 1.1 * np.mean(costs), costs
+    small = chunks(points, 2, batch_size=8)
+    assert max(len(b) for b in small) == 8 and sum(len(b) for b in small) == len(points)
