@@ -220,6 +220,14 @@ def _figure_jobs(out: Path, results: dict, reading: str, animations: bool) -> li
     return jobs
 
 
+def _sweep_figures(job):
+    """The studies' figures of the uniform parameter error (runs in a worker process)."""
+    from .sweep import sweep_figures
+
+    frame, folder = job
+    return sweep_figures(frame, ["param_error"], folder)
+
+
 def _draw(job):
     """Draw and save one figure or animation (runs in a worker process).
 
@@ -281,7 +289,7 @@ def reproduce(
     """
     from .compare import compare, compare_points
     from .experiments import ALL_CONTROLLERS
-    from .sweep import check_folder, sweep, sweep_figures
+    from .sweep import check_folder, sweep
 
     out = output_folder(out)
     studies = comparisons = None
@@ -323,7 +331,7 @@ def reproduce(
             )
             written.append(out / "studies" / "rows.csv")
             uniform = frame[frame["param_error"].notna() & ~frame["name"].str.startswith("seeds")]
-            written += sweep_figures(uniform, ["param_error"], out / "studies")
+            figures = _submit(pool, _sweep_figures, [(uniform, out / "studies")])
             timing["studies_s"] = time.perf_counter() - start
             start = time.perf_counter()
             log(f"comparing the {len(ALL_CONTROLLERS)} controllers: {len(comparisons)} runs ...")
@@ -337,6 +345,8 @@ def reproduce(
             start = time.perf_counter()
             ambiguity_rows = _ambiguity_study(workers, pool, log)
             timing["ambiguities_s"] = time.perf_counter() - start
+        if robustness:
+            written += _gather(figures)[0]
         done = _gather(drawings)
         written += [path for path, _ in done]
         timing["drawings_done_s"] = time.perf_counter() - drawing_start
