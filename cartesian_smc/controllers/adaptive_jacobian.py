@@ -221,10 +221,8 @@ class _AdaptiveJacobianLaw:
         dxdot_hat = np.matvec(Y_k, theta_k) - xdot_d  # (A1)
         alpha, K_v = self._alpha, self._K_v
         theta_k_dot = self._L_k * np.vecmat(K_v * (dxdot_hat + alpha * dx), Y_k)  # (A5)
-        J_hat = np.einsum("...j,...jmn->...mn", theta_k, J_terms)  # Ĵ = Σ θ̂_j J_j
-        J_hat_dot = np.einsum("...j,...jmn->...mn", theta_k_dot, J_terms) + np.einsum(
-            "...j,...jmn->...mn", theta_k, dJ_terms
-        )
+        J_hat = _combine(theta_k, J_terms)  # Ĵ = Σ θ̂_j J_j
+        J_hat_dot = _combine(theta_k_dot, J_terms) + _combine(theta_k, dJ_terms)
         factors = RowFactors(J_hat, Q, self._rcond_min, "Ĵ")
         v_r = factors.solve(xdot_d - alpha * dx)  # (A2), (A3)
         a_r = factors.solve(xddot_d - alpha * dxdot_hat - np.matvec(J_hat_dot, v_r))
@@ -234,3 +232,10 @@ class _AdaptiveJacobianLaw:
         U = np.matvec(Y_d, theta_d) - self._K * s - feedback  # (A4)
         Zdot = np.concatenate((-self._L_d * np.vecmat(s, Y_d), theta_k_dot), axis=-1)  # (A5)
         return U, Zdot, factors.failures
+
+
+def _combine(theta, terms):
+    """Σ_j θ_j terms[j] per row: theta (..., p), terms (..., p, m, n) -> (..., m, n)."""
+    shape = terms.shape
+    flat = terms.reshape(*shape[:-2], shape[-2] * shape[-1])
+    return np.vecmat(theta, flat).reshape(*shape[:-3], *shape[-2:])
