@@ -635,32 +635,34 @@ def run(scenario: Scenario, built=None):
 
 
 def run_batch(scenarios, batch_size: int = 64) -> list:
-    """Simulate many scenarios, the ideal ones batched in lockstep; outcomes in order.
+    """Simulate many scenarios, batched in lockstep where they can be; outcomes in order.
 
     Each outcome is what :func:`run` would return or raise for that scenario
     alone: its :class:`~cartesian_smc.result.Result`, or the exception (a
     :class:`~cartesian_smc.errors.SimulationError` with its partial result, a
-    refused setting, an unreachable path).  Scenarios under realistic
-    conditions run one at a time.  A batch's rows give the numbers of the
-    unbatched runs (``tests/test_rollouts.py``).
+    refused setting, an unreachable path).  Scenarios share a batch when they
+    share the step, the length, the controller class and the dimensions, and
+    (under realistic conditions) the control timing; a batch's rows give the
+    numbers of the unbatched runs (``tests/test_rollouts.py``).
     """
     scenarios = list(scenarios)
     outcomes = [None] * len(scenarios)
     groups = {}
     for i, scenario in enumerate(scenarios):
         try:
-            if not scenario.conditions.ideal:
-                outcomes[i] = run(scenario)
-                continue
             runnable = _runnable(scenario, build(scenario))
         except Exception as exc:  # noqa: BLE001 - this scenario's outcome, not the batch's
             outcomes[i] = exc
             continue
-        groups.setdefault((scenario.dt, scenario.duration), []).append((i, runnable))
+        groups.setdefault((scenario.dt, scenario.duration), []).append((i, runnable, scenario))
     for (dt, duration), members in groups.items():
         done = simulate_many(
-            [r for _, r in members], dt=dt, duration=duration, batch_size=batch_size
+            [r for _, r, _ in members],
+            dt=dt,
+            duration=duration,
+            batch_size=batch_size,
+            conditions=[s.conditions for _, _, s in members],
         )
-        for (i, _), outcome in zip(members, done, strict=True):
+        for (i, _, _), outcome in zip(members, done, strict=True):
             outcomes[i] = outcome
     return outcomes

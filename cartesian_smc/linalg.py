@@ -160,8 +160,9 @@ class RowFactors:
             self._A = A
             return
         n = A.shape[-1]
-        det = np.abs(np.linalg.det(A))
-        frobenius = np.sqrt(np.einsum("bij,bij->b", A, A))
+        with np.errstate(invalid="ignore", over="ignore"):  # a non-finite row fails below
+            det = np.abs(np.linalg.det(A))
+            frobenius = np.sqrt(np.einsum("bij,bij->b", A, A))
         for b in np.flatnonzero(~(det >= rcond_min * n * frobenius**n)).tolist():
             try:
                 factor_checked(A[b], Q[b], rcond_min[b], label)  # the bound, then dgecon

@@ -36,6 +36,7 @@ from .tasks import TaskRows
 
 __all__ = [
     "Run",
+    "PlantDynamics",
     "law_of",
     "batch_group",
     "loop",
@@ -80,7 +81,7 @@ def batch_group(plant, controller) -> tuple:
     )
 
 
-class _Dynamics:
+class PlantDynamics:
     """q̈ = ABA(q, q̇, u) of each row's plant: batched where plants share a model."""
 
     def __init__(self, plants):
@@ -148,7 +149,7 @@ def loop(plants, controllers, failed=None):
         return f
 
     tasks = TaskRows([p.task for p in plants])
-    dynamics = _Dynamics(plants)
+    dynamics = PlantDynamics(plants)
 
     def F(t, S):
         Q, V, Z = S[:, :nq], S[:, nq : nq + n], S[:, nq + n :]
@@ -255,12 +256,15 @@ def _desired(dt, steps):
 def ideal(dt):
     """The paper's continuous closed loop as a batch stepper: RK4 over :func:`loop`.
 
-    A stepper is ``stepper(plants, controllers, failed) -> (step, sample)``, with
-    ``step(k, t, S) -> (S_next, (X, Xdot, U))`` advancing the rows by one step and
-    ``sample(k, t, S) -> (X, Xdot, U)`` the outputs at the final state.
+    A stepper is ``stepper(plants, controllers, failed, rows) -> (step, sample)``,
+    with ``step(k, t, S) -> (S_next, (X, Xdot, U))`` advancing the rows by one step
+    and ``sample(k, t, S) -> (X, Xdot, U)`` the outputs at the final state; ``rows``
+    are the runs of the batch still in it (their indices in
+    :func:`simulate_batch`'s ``runs``), for steppers that keep something per run
+    (:mod:`cartesian_smc.realistic`).
     """
 
-    def stepper(plants, controllers, failed):
+    def stepper(plants, controllers, failed, rows=None):  # rows: unused here
         F, plus = loop(plants, controllers, failed), plus_of(plants)
         if len(plants) > 1:
             return (lambda k, t, S: rk4_step(F, t, S, dt, plus)), (lambda k, t, S: F(t, S)[1])
@@ -324,7 +328,9 @@ def simulate_batch(
     stepper = stepper or ideal(dt)
 
     def stepping():
-        return stepper([plants[i] for i in alive], [runs[i].controller for i in alive], failed)
+        return stepper(
+            [plants[i] for i in alive], [runs[i].controller for i in alive], failed, alive.tolist()
+        )
 
     def stop(rows, t_stop, error):
         """Remove ``rows`` (indices into ``alive``) and keep their partial results."""

@@ -12,7 +12,9 @@ joint friction) change what one step does, not the loop around it: a
 *stepper* advances s by dt and reports what was measured and applied, and the
 loop of :func:`cartesian_smc.rollouts.simulate_batch` records, checks and
 stops the same way for every stepper.  :func:`simulate` runs one loop (a batch
-of one); :func:`simulate_many` advances many ideal loops in lockstep batches.
+of one); :func:`simulate_many` advances many loops in lockstep batches (the ideal
+stepper is :func:`cartesian_smc.rollouts.ideal`, the realistic one
+:func:`cartesian_smc.realistic.stepper`).
 """
 
 from __future__ import annotations
@@ -21,9 +23,9 @@ import math
 
 import numpy as np
 
-from .conditions import Conditions, Plant
-from .errors import RunInterrupted, SingularJacobianError
-from .integrators import rk4_step
+from . import realistic
+from .conditions import Conditions
+from .errors import RunInterrupted
 from .result import Result
 from .rollouts import MAX_SPEED, Run, batch_group, loop, simulate_batch
 
@@ -109,79 +111,6 @@ def closed_loop(plant, controller):
     return f
 
 
-def _realistic_stepper(robot, controller, conditions: Conditions, dt):
-    """(step, sample) under realistic conditions (see :mod:`cartesian_smc.conditions`)."""
-    if robot.nq != robot.n:
-        raise ValueError(
-            f"realistic conditions are not supported yet for {robot.name!r}, whose configuration "
-            f"has nq = {robot.nq} ≠ nv = {robot.n} coordinates (continuous joints); run it "
-            "without noise, saturation, digital control, payload and friction"
-        )
-    plant = Plant(robot, conditions)
-    n = robot.n
-    ratio = conditions.samples_per_control(dt)
-    rng = np.random.default_rng(conditions.noise_seed)
-    no_noise = (np.zeros(n), np.zeros(n))
-
-    def draw():
-        if conditions.noise_q == 0 and conditions.noise_v == 0:
-            return no_noise
-        return rng.normal(0.0, conditions.noise_q, n), rng.normal(0.0, conditions.noise_v, n)
-
-    def truth(true, s):
-        x, J = true._position_jacobian(s[:n])
-        return x, J.dot(s[n : 2 * n])
-
-    def control(true, t, s, noise):
-        """u (applied) and ż from the noisy measurements of the state s."""
-        q_m, v_m = s[:n] + noise[0], s[n : 2 * n] + noise[1]
-        x_m, J_m = true._position_jacobian(q_m)
-        u, zdot = controller.torque(t, q_m, v_m, x_m, J_m.dot(v_m), s[2 * n :])
-        return plant.applied(u), zdot
-
-    def derivative(true, s, u, zdot):
-        q, v = s[:n], s[n : 2 * n]
-        return np.concatenate((v, plant.acceleration(true, q, v, u), zdot))
-
-    def sample(k, t, s):
-        true = plant.at(t)
-        return (*truth(true, s), control(true, t, s, draw())[0])
-
-    if conditions.control_dt is None:
-
-        def step(k, t, s):
-            true, noise = plant.at(t), draw()
-
-            def f(tau, y):
-                u, zdot = control(true, tau, y, noise)
-                return derivative(true, y, u, zdot), u
-
-            s_next, u = rk4_step(f, t, s, dt)
-            return s_next, (*truth(true, s), u)
-
-        return step, sample
-
-    held = []
-
-    def hold(k, t, s):
-        """The held (u, ż); a new control sample every ``ratio`` plant steps."""
-        true = plant.at(t)
-        if k % ratio == 0:  # a control sample: measure, compute, hold
-            held[:] = control(true, t, s, draw())
-        return true, held[0], held[1]
-
-    def step(k, t, s):
-        true, u, zdot = hold(k, t, s)
-        s_next = rk4_step(lambda tau, y: (derivative(true, y, u, zdot), None), t, s, dt)[0]
-        return s_next, (*truth(true, s), u)
-
-    def held_sample(k, t, s):
-        true, u, _ = hold(k, t, s)
-        return (*truth(true, s), u)
-
-    return step, held_sample
-
-
 def simulate(
     plant,
     controller,
@@ -241,7 +170,9 @@ def simulate(
         raise ValueError(f"max_speed must be > 0 rad/s, got {max_speed!r}")
     q0, v0 = _initial(plant, q0, v0)
     conditions = conditions or Conditions()
-    stepper = None if conditions.ideal else _realistic(plant, conditions, dt)
+    stepper = None if conditions.ideal else realistic.stepper(
+        dt, [realistic.RunConditions(plant, conditions)]
+    )
     run = Run(plant, controller, trajectory, q0, v0, scenario)
     try:
         (outcome,) = simulate_batch([run], dt=dt, steps=steps, max_speed=max_speed,
@@ -253,41 +184,10 @@ def simulate(
     return outcome
 
 
-def _realistic(robot, conditions, dt):
-    """The realistic stepper as a batch stepper of one row (:func:`simulate_batch`)."""
-
-    def stepper(plants, controllers, failed):
-        step1, sample1 = _realistic_stepper(robot, controllers[0], conditions, dt)
-
-        def guarded(function, k, t, S):
-            try:
-                return function(k, t, S[0])
-            except SingularJacobianError as exc:
-                failed[0] = exc
-                return None
-
-        def step(k, t, S):
-            out = guarded(step1, k, t, S)
-            if out is None:
-                nan = np.full((1, robot.m), np.nan)
-                return np.full(S.shape, np.nan), (nan, nan, np.full((1, robot.n), np.nan))
-            s_next, (x, xdot, u) = out
-            return s_next[None], (x[None], xdot[None], u[None])
-
-        def sample(k, t, S):
-            out = guarded(sample1, k, t, S)
-            if out is None:
-                nan = np.full((1, robot.m), np.nan)
-                return nan, nan, np.full((1, robot.n), np.nan)
-            return tuple(o[None] for o in out)
-
-        return step, sample
-
-    return stepper
-
-
-def simulate_many(runs, *, dt, duration, max_speed: float = MAX_SPEED, batch_size: int = 64):
-    """Simulate many ideal closed loops, batched in lockstep where they can share a batch.
+def simulate_many(
+    runs, *, dt, duration, max_speed: float = MAX_SPEED, batch_size: int = 64, conditions=None
+):
+    """Simulate many closed loops, batched in lockstep where they can share a batch.
 
     Parameters
     ----------
@@ -299,6 +199,11 @@ def simulate_many(runs, *, dt, duration, max_speed: float = MAX_SPEED, batch_siz
         Joint speed (rad/s) beyond which a run is declared diverged.
     batch_size : int, optional
         Most runs advanced together.
+    conditions : list of Conditions, optional
+        Realistic conditions per run (default: none, the paper's ideal loop).
+        Runs share a batch when they share a controller class and dimensions
+        (:func:`~cartesian_smc.rollouts.batch_group`) and, under realistic
+        conditions, their control timing (:func:`~cartesian_smc.realistic.timing`).
 
     Returns
     -------
@@ -308,21 +213,29 @@ def simulate_many(runs, *, dt, duration, max_speed: float = MAX_SPEED, batch_siz
         Each run's numbers are those :func:`simulate` gives it alone.
     """
     steps = check_timing(dt, duration)
+    conditions = list(conditions) if conditions is not None else [Conditions()] * len(runs)
+    if len(conditions) != len(runs):
+        raise ValueError(f"conditions: one per run ({len(runs)}), got {len(conditions)}")
     outcomes = [None] * len(runs)
     groups = {}
-    for i, r in enumerate(runs):
+    for i, (r, c) in enumerate(zip(runs, conditions, strict=True)):
         try:
             q0, v0 = _initial(r.plant, r.q0, r.v0)
+            state = None if c.ideal else realistic.RunConditions(r.plant, c)
+            kind = "ideal" if c.ideal else ("realistic", realistic.timing(c, dt))
         except ValueError as exc:
             outcomes[i] = exc
             continue
-        groups.setdefault(batch_group(r.plant, r.controller), []).append(
-            (i, r._replace(q0=q0, v0=v0))
+        groups.setdefault((batch_group(r.plant, r.controller), kind), []).append(
+            (i, r._replace(q0=q0, v0=v0), state)
         )
-    for members in groups.values():
+    for (_, kind), members in groups.items():
         for start in range(0, len(members), batch_size):
             chunk = members[start : start + batch_size]
-            done = simulate_batch([r for _, r in chunk], dt=dt, steps=steps, max_speed=max_speed)
-            for (i, _), outcome in zip(chunk, done, strict=True):
+            stepper = None if kind == "ideal" else realistic.stepper(dt, [m[2] for m in chunk])
+            done = simulate_batch(
+                [r for _, r, _ in chunk], dt=dt, steps=steps, max_speed=max_speed, stepper=stepper
+            )
+            for (i, _, _), outcome in zip(chunk, done, strict=True):
                 outcomes[i] = outcome
     return outcomes

@@ -212,3 +212,60 @@ def test_a_controller_without_a_batched_law_runs_row_by_row_and_equals_its_runs_
     _same_result(together[0], alone[0])
     _same_result(together[2], alone[2])
     assert not np.array_equal(together[0].q, together[2].q)
+
+
+def test_runs_under_realistic_conditions_are_batched_and_equal_their_runs_alone():
+    """Noise of several seeds, saturation, friction, a payload from 0.1 s, digital control
+    at two rates (two batches), a run whose Ĵ turns singular (the adaptive Jacobian with
+    saturation, at 0.057 s), one that diverges at 3 ms and one refused (kinova: nq ≠ nv):
+    each outcome is the run's alone, bit for bit, message and partial result included."""
+    case2 = Scenario("case2", gains={"gamma_p": 5.0}, duration=0.3)
+    scenarios = [
+        *(case2.replace(noise_q=1e-4, noise_v=1e-3, noise_seed=s) for s in (1, 2)),
+        case2.replace(saturate=True, viscous=(2.0, 1.0), coulomb=0.5),
+        case2.replace(payload_mass=3.0, payload_time=0.1, noise_q=1e-5),
+        case2.replace(control_dt=3e-3, noise_q=1e-4),
+        case2.replace(control_dt=3e-3, coulomb=1.0),
+        case2.replace(control_dt=5e-3),
+        Scenario("case1", gains={"Gamma": 10.0}, duration=0.3).replace(noise_q=1e-4),
+        Scenario("case1", duration=0.3).replace(saturate=True),
+        Scenario("adaptive_jacobian", duration=0.3).replace(saturate=True),
+        Scenario("adaptive_jacobian", duration=0.3).replace(viscous=0.5),
+        Scenario("case2", robot="kinova", duration=0.1).replace(noise_q=1e-4),
+        case2,  # an ideal run beside them
+    ]
+    outcomes = run_batch(scenarios)
+    kinds = [type(o).__name__ for o in outcomes]
+    assert kinds == ["Result"] * 7 + ["SimulationError", "Result", "SimulationError", "Result",
+                                      "ValueError", "Result"]
+    assert isinstance(outcomes[9].__cause__, SingularJacobianError)
+    assert outcomes[9].t == pytest.approx(0.057) and outcomes[7].t == pytest.approx(0.003)
+    assert not np.array_equal(outcomes[0].u, outcomes[1].u)  # two seeds, two draws
+    for scenario, outcome in zip(scenarios, outcomes, strict=True):
+        try:
+            alone = run(scenario)
+        except SimulationError as exc:
+            assert str(exc) == str(outcome) and exc.t == outcome.t
+            _same_result(exc.result, outcome.result)
+        except ValueError as exc:
+            assert str(exc) == str(outcome)
+        else:
+            _same_result(alone, outcome)
+
+
+def test_realistic_runs_share_a_batch_only_with_the_same_control_timing(monkeypatch):
+    import cartesian_smc.simulator as simulator
+
+    sizes = []
+    real = simulator.simulate_batch
+
+    def counting(runs, **kwargs):
+        sizes.append((len(runs), kwargs["stepper"] is None))
+        return real(runs, **kwargs)
+
+    monkeypatch.setattr(simulator, "simulate_batch", counting)
+    base = Scenario("case2", duration=0.05)
+    run_batch([base, base.replace(noise_q=1e-4), base.replace(noise_q=1e-4, noise_seed=3),
+               base.replace(control_dt=5e-3), base.replace(control_dt=5e-3, saturate=True),
+               base.replace(control_dt=1e-2)])
+    assert sorted(sizes) == [(1, False), (1, True), (2, False), (2, False)]
