@@ -7,7 +7,9 @@ change, joint friction); a single run is a batch of one.  Per run and step:
 
 * the true robot in effect is the one at the step's start (with the payload
   from its time on);
-* the controller sees x = f(q + n_q), ẋ = J(q + n_q)(q̇ + n_v) of that robot,
+* the controller sees x = f(q ⊕ n_q), ẋ = J(q ⊕ n_q)(q̇ + n_v) of that robot (⊕ is
+  + for revolute and prismatic joints, Pinocchio's ``integrate`` where q lives
+  on a group: continuous joints),
   the noise drawn once per step (continuous control: the four RK4 stages see
   the same noise) or once per control sample (digital control: u and ż are
   computed at the sample and held for ``control_dt / dt`` steps);
@@ -28,7 +30,7 @@ import numpy as np
 
 from .conditions import Plant
 from .integrators import rk4_step
-from .rollouts import PlantDynamics, law_of
+from .rollouts import PlantDynamics, law_of, plus_of
 from .tasks import TaskRows
 
 __all__ = ["RunConditions", "stepper", "timing"]
@@ -52,17 +54,10 @@ class RunConditions:
     Raises
     ------
     ValueError
-        A robot with nq ≠ nv (continuous joints: not supported yet), or
-        conditions the robot cannot meet (saturation without effort limits).
+        Conditions the robot cannot meet (saturation without effort limits).
     """
 
     def __init__(self, robot, conditions):
-        if robot.nq != robot.n:
-            raise ValueError(
-                f"realistic conditions are not supported yet for {robot.name!r}, whose "
-                f"configuration has nq = {robot.nq} ≠ nv = {robot.n} coordinates (continuous "
-                "joints); run it without noise, saturation, digital control, payload and friction"
-            )
         self.plant = Plant(robot, conditions)
         self.conditions = conditions
         self._rng = np.random.default_rng(conditions.noise_seed)
@@ -149,8 +144,21 @@ def stepper(dt: float, runs):
         members = [runs[row] for row in rows]
         true = _Plants(members)
         law = law_of(controllers)
+        plus = plus_of(plants)
         single = len(members) == 1
-        n = plants[0].n
+        nq, n = plants[0].nq, plants[0].n
+        on_group = nq != n  # continuous joints: q ⊕ n_q by Pinocchio's integrate
+
+        def noisy(Q, noise_q):
+            """q ⊕ n_q per row (q itself for a row without position noise)."""
+            if not on_group:
+                return Q + noise_q
+            rows = [
+                p.integrate(q, d) if r.conditions.noise_q > 0 else q
+                for p, r, q, d in zip(plants, members, np.atleast_2d(Q),
+                                      np.atleast_2d(noise_q), strict=True)
+            ]
+            return rows[0] if single else np.array(rows)
 
         def keep(failures):
             for row, exc in failures.items():
@@ -172,19 +180,19 @@ def stepper(dt: float, runs):
 
         def control(measure, t, S, noise_q, noise_v):
             """(U applied, Ż) from the noisy measurement of the states S."""
-            Q_m, V_m = S[..., :n] + noise_q, S[..., n : 2 * n] + noise_v
+            Q_m, V_m = noisy(S[..., :nq], noise_q), S[..., nq : nq + n] + noise_v
             X_m, J_m = measured(measure, Q_m)
-            U, Zdot, failures = law(t, Q_m, V_m, X_m, np.matvec(J_m, V_m), S[..., 2 * n :])
+            U, Zdot, failures = law(t, Q_m, V_m, X_m, np.matvec(J_m, V_m), S[..., nq + n :])
             keep(failures)
             return true.applied(U), Zdot
 
-        def derivative(aba, S, U, Zdot):
-            Q, V = S[..., :n], S[..., n : 2 * n]
+        def derivative(aba, S, U, Zdot):  # (q̇, q̈, ż) in the tangent space
+            Q, V = S[..., :nq], S[..., nq : nq + n]
             return np.concatenate((V, aba(Q, V, true.net(U, V)), Zdot), axis=-1)
 
         def truth(measure, S):
-            X, J = measured(measure, S[..., :n])
-            return X, np.matvec(J, S[..., n : 2 * n])
+            X, J = measured(measure, S[..., :nq])
+            return X, np.matvec(J, S[..., nq : nq + n])
 
         if ratio is None:  # continuous control: evaluated at every stage
 
@@ -196,7 +204,7 @@ def stepper(dt: float, runs):
                     U, Zdot = control(measure, tau, Y, noise_q, noise_v)
                     return derivative(aba, Y, U, Zdot), U
 
-                S_next, U = rk4_step(f, t, S, dt)
+                S_next, U = rk4_step(f, t, S, dt, plus)
                 return S_next, (*truth(measure, S), U)
 
             def sample(k, t, S):
@@ -218,7 +226,9 @@ def stepper(dt: float, runs):
 
             def step(k, t, S):
                 measure, aba, U, Zdot = held(k, t, S)
-                S_next = rk4_step(lambda tau, Y: (derivative(aba, Y, U, Zdot), None), t, S, dt)[0]
+                S_next = rk4_step(
+                    lambda tau, Y: (derivative(aba, Y, U, Zdot), None), t, S, dt, plus
+                )[0]
                 return S_next, (*truth(measure, S), U)
 
             def sample(k, t, S):

@@ -1,6 +1,7 @@
 """Lockstep rollouts: a batch's rows are the unbatched runs, bit for bit, failures included."""
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 from cartesian_smc.batching import Shared, key
@@ -217,8 +218,9 @@ def test_a_controller_without_a_batched_law_runs_row_by_row_and_equals_its_runs_
 def test_runs_under_realistic_conditions_are_batched_and_equal_their_runs_alone():
     """Noise of several seeds, saturation, friction, a payload from 0.1 s, digital control
     at two rates (two batches), a run whose Ĵ turns singular (the adaptive Jacobian with
-    saturation, at 0.057 s), one that diverges at 3 ms and one refused (kinova: nq ≠ nv):
-    each outcome is the run's alone, bit for bit, message and partial result included."""
+    saturation, at 0.057 s), one that diverges at 3 ms, one refused (a negative gain) and
+    kinova (continuous joints: noise applied by Pinocchio's integrate): each outcome is the
+    run's alone, bit for bit, message and partial result included."""
     case2 = Scenario("case2", gains={"gamma_p": 5.0}, duration=0.3)
     scenarios = [
         *(case2.replace(noise_q=1e-4, noise_v=1e-3, noise_seed=s) for s in (1, 2)),
@@ -231,13 +233,15 @@ def test_runs_under_realistic_conditions_are_batched_and_equal_their_runs_alone(
         Scenario("case1", duration=0.3).replace(saturate=True),
         Scenario("adaptive_jacobian", duration=0.3).replace(saturate=True),
         Scenario("adaptive_jacobian", duration=0.3).replace(viscous=0.5),
+        Scenario("case2", duration=0.3, gains={"K_d": -1.0}).replace(noise_q=1e-4),
         Scenario("case2", robot="kinova", duration=0.1).replace(noise_q=1e-4),
+        Scenario("case2", robot="kinova", duration=0.1).replace(noise_q=1e-4, noise_seed=9),
         case2,  # an ideal run beside them
     ]
     outcomes = run_batch(scenarios)
     kinds = [type(o).__name__ for o in outcomes]
     assert kinds == ["Result"] * 7 + ["SimulationError", "Result", "SimulationError", "Result",
-                                      "ValueError", "Result"]
+                                      "ValueError", "Result", "Result", "Result"]
     assert isinstance(outcomes[9].__cause__, SingularJacobianError)
     assert outcomes[9].t == pytest.approx(0.057) and outcomes[7].t == pytest.approx(0.003)
     assert not np.array_equal(outcomes[0].u, outcomes[1].u)  # two seeds, two draws
@@ -269,3 +273,19 @@ def test_realistic_runs_share_a_batch_only_with_the_same_control_timing(monkeypa
                base.replace(control_dt=5e-3), base.replace(control_dt=5e-3, saturate=True),
                base.replace(control_dt=1e-2)])
     assert sorted(sizes) == [(1, False), (1, True), (2, False), (2, False)]
+
+
+def test_realistic_conditions_on_continuous_joints_that_change_nothing_give_the_ideal_run():
+    """kinova (3 continuous joints, nq = 9, nv = 6) saturating at limits it never reaches
+    (peak 17.5 N·m against 20–80 N·m, measured): the ideal run, bit for bit; with noise,
+    another run whose configurations stay unit (cos, sin) pairs."""
+    base = Scenario("case2", robot="kinova", duration=0.3)
+    ideal, saturated = run(base), run(base.replace(saturate=True))
+    assert np.abs(ideal.u).max() < 20.0
+    for field in ("q", "v", "z", "x", "u"):
+        np.testing.assert_array_equal(getattr(saturated, field), getattr(ideal, field))
+    noisy = run(base.replace(noise_q=1e-3, noise_seed=2))
+    assert np.abs(noisy.x - ideal.x).max() > 1e-6
+    model = build(base)[0].model
+    for q in noisy.q[::50]:
+        np.testing.assert_allclose(pin.normalize(model, q), q, atol=1e-12)
