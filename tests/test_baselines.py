@@ -79,3 +79,36 @@ def test_compare_ranks_every_controller_on_the_same_runs(tmp_path, capsys):
     assert "| 1 | osc |" in block and "| 2 | case2 |" in block  # osc: exact model cancels
     assert "| – | tbg | invalid: t_b = 0.4 s is not before the end of the run" in block
     assert (tmp_path / "compare.png").stat().st_size > 20_000
+
+
+def test_joint_pd_runs_on_continuous_joints_with_its_reference_in_joint_coordinates():
+    """kinova (3 continuous joints): q_d(0) = neutral ⊕ z(0) is the IK solution; with the
+    exact model the pose circle is tracked (RMS 0.68 mm over the last third, measured); a
+    batch's rows are the controllers' own torques, bit for bit."""
+    import pinocchio as pin
+
+    from cartesian_smc.rollouts import law_of
+
+    built = build(Scenario("joint_pd", robot="kinova", dynamic_error=0.0, kinematic_error=0.0))
+    plant, ctrl = built[0], built[1]
+    x0, J0 = plant._position_jacobian(built.q0)
+    z0 = ctrl.initial_state(built.q0, built.v0, x0, J0 @ built.v0)
+    assert z0.shape == (plant.n,) and plant.nq == plant.n + 3
+    q_d0 = pin.integrate(plant.model, pin.neutral(plant.model), z0)
+    np.testing.assert_allclose(ctrl.estimate.position(q_d0), ctrl.trajectory(0.0)[0],
+                               atol=1e-8)
+    r = run(Scenario("joint_pd", robot="kinova", dynamic_error=0.0, kinematic_error=0.0,
+                     duration=1.0))
+    assert r.status == "complete" and _rms_mm(r) < 1.5
+    others = [build(Scenario("joint_pd", robot="kinova", dynamic_error=e, kinematic_error=e))[1]
+              for e in (0.0, 0.5)]
+    Q = np.array([built.q0, plant.configuration(np.linspace(0.1, 0.6, plant.n))])
+    V = np.full((2, plant.n), 0.2)
+    X = np.array([plant._position_jacobian(q)[0] for q in Q])
+    Z = np.array([z0, z0 + 0.05])
+    U, Zdot, failures = law_of(others)(0.3, Q, V, X, 0 * X, Z)
+    assert failures == {}
+    for b, c in enumerate(others):
+        u, zdot = c.torque(0.3, Q[b], V[b], X[b], 0 * X[b], Z[b])
+        np.testing.assert_array_equal(U[b], u)
+        np.testing.assert_array_equal(Zdot[b], zdot)

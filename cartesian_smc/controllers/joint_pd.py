@@ -12,13 +12,17 @@ and tracked joint by joint with gravity compensation,
 
 With a wrong Ĵ the joint reference itself is wrong: the arm follows the
 estimated robot's inverse kinematics, so the Cartesian error is set by the
-kinematic error, not by the gains.  State z = q_d (nq = n only), q_d(0) from
-inverse kinematics of x_d(0) on the estimate, started at the measured q(0).
+kinematic error, not by the gains.  State z = q_d in joint coordinates (one
+per joint: for a continuous joint its unwrapped angle, the configuration being
+q_d = neutral ⊕ z by Pinocchio's ``integrate`` and q_d − q its ``difference``),
+q_d(0) from inverse kinematics of x_d(0) on the estimate, started at the
+measured q(0).
 """
 
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 
 from ..batching import single, stack
 from ..linalg import RowFactors
@@ -48,11 +52,6 @@ class JointPD:
     name = "joint_pd"
 
     def __init__(self, estimate, trajectory, K_p, K_d, k_ik):
-        if estimate.nq != estimate.n:
-            raise ValueError(
-                f"joint_pd keeps q_d as a vector state: {estimate.name!r} has nq = "
-                f"{estimate.nq} ≠ nv = {estimate.n} (continuous joints); not supported"
-            )
         self.estimate, self.trajectory = estimate, trajectory
         self.K_p = diagonal_gain("K_p", K_p, estimate.n)
         self.K_d = diagonal_gain("K_d", K_d, estimate.n)
@@ -62,10 +61,14 @@ class JointPD:
         self._law = _JointLaw([self])
 
     def initial_state(self, q, v, x, xdot) -> np.ndarray:
-        """q_d(0): inverse kinematics of x_d(0) on the estimated robot, from q(0)."""
+        """q_d(0): inverse kinematics of x_d(0) on the estimated robot, from q(0) (shape (n,))."""
         from ..trajectory import solve_ik
 
-        return solve_ik(self.estimate, self.trajectory(0.0)[0], q)
+        q_d = solve_ik(self.estimate, self.trajectory(0.0)[0], q)
+        if self.estimate.nq == self.estimate.n:
+            return q_d
+        model = self.estimate.model
+        return pin.difference(model, pin.neutral(model), q_d)  # joint coordinates
 
     def torque(self, t, q, v, x, xdot, z):
         """u = K_p (q_d − q) + K_d (q̇_d − q̇) + ĝ and ż = q̇_d, from the batched law."""
@@ -85,12 +88,28 @@ class _JointLaw:
         self._K_p, self._K_d = stack(controllers, "K_p"), stack(controllers, "K_d")
         k_ik = stack(controllers, "k_ik")
         self._k_ik = k_ik if len(controllers) == 1 else k_ik[:, None]
+        first = controllers[0].estimate
+        self._models = (
+            None if first.nq == first.n else [c.estimate.model for c in controllers]
+        )
+
+    def _each(self, function, *arrays):
+        """``function(model, *row)`` per row's estimated model; unbatched for one run."""
+        if arrays[0].ndim == 1:
+            return function(self._models[0], *arrays)
+        return np.array([function(m, *row) for m, *row in zip(self._models, *arrays,
+                                                               strict=True)])
 
     def __call__(self, t, Q, V, X, Xdot, Z):
         rows = self._rows
+        if self._models is None:  # q_d is its joint coordinates
+            Q_d = Z
+        else:  # continuous joints: q_d = neutral ⊕ z
+            Q_d = self._each(lambda m, z: pin.integrate(m, pin.neutral(m), z), Z)
         x_d, xdot_d, _ = rows.reference(t)
-        x_hat, J_hat, failed = rows.measure(Z)  # the estimate at q_d
-        factors = RowFactors(J_hat, Z, rows.rcond_min, "Ĵ", failed)
+        x_hat, J_hat, failed = rows.measure(Q_d)  # the estimate at q_d
+        factors = RowFactors(J_hat, Q_d, rows.rcond_min, "Ĵ", failed)
         qdot_d = factors.solve(xdot_d + self._k_ik * (x_d - x_hat))  # resolved rate, CLIK
-        U = self._K_p * (Z - Q) + self._K_d * (qdot_d - V) + rows.each("_gravity", Q)
-        return U, qdot_d, factors.failures
+        error = Z - Q if self._models is None else self._each(pin.difference, Q, Q_d)
+        U = self._K_p * error + self._K_d * (qdot_d - V) + rows.each("_gravity", Q)
+        return U, qdot_d, factors.failures  # ż = q̇_d (the joint groups are abelian)
