@@ -24,6 +24,9 @@ settling_time_s     first time after which the error stays within 1 mm (NaN: nev
 rms_error_m         RMS of the error norm over the last third of the run
 max_error_m         its maximum over the last third
 final_error_m       error norm at the end
+rms_orientation_error_deg, max_orientation_error_deg, final_orientation_error_deg
+                    the same for the orientation error of a 6-D pose task (degrees;
+                    NaN for a position task)
 peak_torque_max_Nm  largest |u| over joints and time
 peak_over_limit     largest peak |u| / URDF effort limit over joints (> 1: exceeded)
 torque_tv_max_Nm_per_s  torque total variation per second, largest over joints
@@ -146,6 +149,9 @@ _METRICS = (
     "rms_error_m",
     "max_error_m",
     "final_error_m",
+    "rms_orientation_error_deg",
+    "max_orientation_error_deg",
+    "final_orientation_error_deg",
     "peak_torque_max_Nm",
     "peak_over_limit",
     "torque_tv_max_Nm_per_s",
@@ -154,6 +160,8 @@ _METRICS = (
     "error_at_t_b_m",
     "control_energy_N2m2s",
 )
+_ORIENTATION = ("rms_orientation_error_deg", "max_orientation_error_deg",
+                "final_orientation_error_deg")
 _COLUMNS = ("index", "point_id", "name", "controller", "seed")
 _OUTCOME = ("status", "reason", *_METRICS, "chatters", "meets_claim")
 
@@ -389,6 +397,7 @@ def _outcome(controller: str, result) -> dict:
         rms_error_m=m["rms_error_m"],
         max_error_m=m["max_error_m"],
         final_error_m=m["final_error_m"],
+        **{k: m.get(k, math.nan) for k in _ORIENTATION},
         peak_torque_max_Nm=max(m["peak_torque_Nm"]),
         peak_over_limit=max(m.get("peak_over_limit", [math.nan])),
         torque_tv_max_Nm_per_s=max(m["torque_total_variation_Nm_per_s"]),

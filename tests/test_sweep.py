@@ -247,3 +247,21 @@ def test_chunks_cut_alike_points_into_batches_of_about_equal_cost():
             assert max(costs) < 1.1 * np.mean(costs), costs
     small = chunks(points, 2, batch_size=8)
     assert max(len(b) for b in small) == 8 and sum(len(b) for b in small) == len(points)
+
+
+def test_rows_of_a_pose_task_carry_its_orientation_error():
+    """ur5 tracking a 6-D pose: the orientation columns are the run's own summary (degrees);
+    the paper's position task has none (NaN)."""
+    from cartesian_smc.experiments import run
+    from cartesian_smc.metrics import summarize
+    from cartesian_smc.sweep import run_points
+
+    pose = grid(["case2"], [Vary("kinematic_error", (0.5,))],
+                base={"robot": "ur5", "task": "pose", "duration": 0.5})
+    position = grid(["case2"], [Vary("kinematic_error", (0.5,))], base={"duration": 0.5})
+    row, plain = run_points(pose + position)
+    m = summarize(run(pose[0].scenario))
+    for column in ("rms_orientation_error_deg", "max_orientation_error_deg",
+                   "final_orientation_error_deg"):
+        assert row[column] == m[column] > 0
+        assert np.isnan(plain[column])
