@@ -30,7 +30,7 @@ import numpy as np
 
 from .conditions import Plant
 from .integrators import rk4_step
-from .rollouts import PlantDynamics, law_of, plus_of
+from .rollouts import PlantDynamics, law_of, note, one_row, plus_of
 from .tasks import TaskRows
 
 __all__ = ["RunConditions", "stepper", "timing"]
@@ -62,14 +62,14 @@ class RunConditions:
         self.conditions = conditions
         self._rng = np.random.default_rng(conditions.noise_seed)
         self._zero = np.zeros(robot.n)
+        self.noisy = conditions.noise_q > 0 or conditions.noise_v > 0
         self.held = None  # (u, ż) of the last control sample (digital control)
 
     def draw(self):
-        """(n_q, n_v) of one sample (rad, rad/s), each of shape (n,)."""
-        c = self.conditions
-        if c.noise_q == 0 and c.noise_v == 0:
+        """(n_q, n_v) of one sample (rad, rad/s), each of shape (n,); zero without noise."""
+        if not self.noisy:
             return self._zero, self._zero
-        n = len(self._zero)
+        c, n = self.conditions, len(self._zero)
         return self._rng.normal(0.0, c.noise_q, n), self._rng.normal(0.0, c.noise_v, n)
 
 
@@ -147,51 +147,58 @@ def stepper(dt: float, runs):
         plus = plus_of(plants)
         single = len(members) == 1
         nq, n = plants[0].nq, plants[0].n
-        on_group = nq != n  # continuous joints: q ⊕ n_q by Pinocchio's integrate
+        noisy_rows = [r.noisy for r in members]
+        # without position noise the first stage measures at q itself: that is the truth
+        exact_q = not any(r.conditions.noise_q > 0 for r in members)
+        integrates = nq != n  # continuous joints: q ⊕ n_q by Pinocchio's integrate
+        held = (  # the rows' held (U, Ż) under digital control, re-stacked when rows leave
+            None if members[0].held is None
+            else _stack([r.held for r in members], single)
+        )
+
+        def noise():
+            """(N_q, N_v) of the rows for one sample; zero without noise (no draw)."""
+            if not any(noisy_rows):
+                return 0.0, 0.0
+            draws = [r.draw() for r in members]
+            return _stack(draws, single)
 
         def noisy(Q, noise_q):
-            """q ⊕ n_q per row (q itself for a row without position noise)."""
-            if not on_group:
+            """q ⊕ n_q per row."""
+            if exact_q:
+                return Q
+            if not integrates:
                 return Q + noise_q
-            rows = [
+            out = [
                 p.integrate(q, d) if r.conditions.noise_q > 0 else q
                 for p, r, q, d in zip(plants, members, np.atleast_2d(Q),
                                       np.atleast_2d(noise_q), strict=True)
             ]
-            return rows[0] if single else np.array(rows)
-
-        def keep(failures):
-            for row, exc in failures.items():
-                failed.setdefault(row, exc)
+            return out[0] if single else np.array(out)
 
         def measured(measure, Q):
             """(X, J) of the rows at Q; failures noted."""
             if single:
                 return measure(Q)
             X, J, failures = measure(Q)
-            keep(failures)
+            note(failed, failures)
             return X, J
 
-        def noise():
-            draws = [r.draw() for r in members]
-            if single:
-                return draws[0]
-            return np.array([d[0] for d in draws]), np.array([d[1] for d in draws])
-
         def control(measure, t, S, noise_q, noise_v):
-            """(U applied, Ż) from the noisy measurement of the states S."""
+            """(U applied, Ż, (X_m, J_m)) from the noisy measurement of the states S."""
             Q_m, V_m = noisy(S[..., :nq], noise_q), S[..., nq : nq + n] + noise_v
             X_m, J_m = measured(measure, Q_m)
             U, Zdot, failures = law(t, Q_m, V_m, X_m, np.matvec(J_m, V_m), S[..., nq + n :])
-            keep(failures)
-            return true.applied(U), Zdot
+            note(failed, failures)
+            return true.applied(U), Zdot, (X_m, J_m)
 
         def derivative(aba, S, U, Zdot):  # (q̇, q̈, ż) in the tangent space
             Q, V = S[..., :nq], S[..., nq : nq + n]
             return np.concatenate((V, aba(Q, V, true.net(U, V)), Zdot), axis=-1)
 
-        def truth(measure, S):
-            X, J = measured(measure, S[..., :nq])
+        def truth(measure, S, at_q=None):
+            """(X, Ẋ) of the true states S; ``at_q``: (X, J) already measured at their q."""
+            X, J = at_q if at_q is not None and exact_q else measured(measure, S[..., :nq])
             return X, np.matvec(J, S[..., nq : nq + n])
 
         if ratio is None:  # continuous control: evaluated at every stage
@@ -201,72 +208,49 @@ def stepper(dt: float, runs):
                 noise_q, noise_v = noise()
 
                 def f(tau, Y):
-                    U, Zdot = control(measure, tau, Y, noise_q, noise_v)
-                    return derivative(aba, Y, U, Zdot), U
+                    U, Zdot, at_q = control(measure, tau, Y, noise_q, noise_v)
+                    return derivative(aba, Y, U, Zdot), (U, at_q)
 
-                S_next, U = rk4_step(f, t, S, dt, plus)
-                return S_next, (*truth(measure, S), U)
+                S_next, (U, at_q) = rk4_step(f, t, S, dt, plus)
+                return S_next, (*truth(measure, S, at_q), U)
 
             def sample(k, t, S):
                 measure, _ = true.at(t)
-                return (*truth(measure, S), control(measure, t, S, *noise())[0])
+                U, _, at_q = control(measure, t, S, *noise())
+                return (*truth(measure, S, at_q), U)
 
         else:  # digital control: sampled every ``ratio`` steps, held in between
 
-            def held(k, t, S):
+            def hold(k, t, S):
+                """(measure, aba, U, Ż, at_q) with the held control; a new sample every ratio."""
+                nonlocal held
                 measure, aba = true.at(t)
+                at_q = None
                 if k % ratio == 0:
-                    U, Zdot = control(measure, t, S, *noise())
-                    for b, r in enumerate(members):
-                        r.held = (U, Zdot) if single else (U[b], Zdot[b])
-                if single:
-                    return measure, aba, *members[0].held
-                return (measure, aba, np.array([r.held[0] for r in members]),
-                        np.array([r.held[1] for r in members]))
+                    U, Zdot, at_q = control(measure, t, S, *noise())
+                    held = (U, Zdot)
+                    for b, r in enumerate(members):  # kept per run, should rows leave
+                        r.held = held if single else (U[b], Zdot[b])
+                return measure, aba, *held, at_q
 
             def step(k, t, S):
-                measure, aba, U, Zdot = held(k, t, S)
+                measure, aba, U, Zdot, at_q = hold(k, t, S)
                 S_next = rk4_step(
                     lambda tau, Y: (derivative(aba, Y, U, Zdot), None), t, S, dt, plus
                 )[0]
-                return S_next, (*truth(measure, S), U)
+                return S_next, (*truth(measure, S, at_q), U)
 
             def sample(k, t, S):
-                measure, _, U, _ = held(k, t, S)
-                return (*truth(measure, S), U)
+                measure, _, U, _, at_q = hold(k, t, S)
+                return (*truth(measure, S, at_q), U)
 
-        if not single:
-            return step, sample
-        return _one_row(step, sample, failed, plants[0])
+        return (step, sample) if not single else one_row(step, sample, failed, plants[0])
 
     return build
 
 
-def _one_row(step, sample, failed, plant):
-    """A single run's step and sample (unbatched inside) as batches of one row.
-
-    A failure of the run (a singular Ĵ, say) is noted in ``failed`` and the step
-    returns NaN, as :func:`cartesian_smc.rollouts.loop` does for a single run.
-    """
-
-    def nan_outputs():
-        m, n = plant.m, plant.n
-        return np.full((1, m), np.nan), np.full((1, m), np.nan), np.full((1, n), np.nan)
-
-    def one_step(k, t, S):
-        try:
-            s_next, outputs = step(k, t, S[0])
-        except Exception as exc:  # noqa: BLE001 - the run stops with its error
-            failed.setdefault(0, exc)
-            return np.full(S.shape, np.nan), nan_outputs()
-        return s_next[None], tuple(o[None] for o in outputs)
-
-    def one_sample(k, t, S):
-        try:
-            outputs = sample(k, t, S[0])
-        except Exception as exc:  # noqa: BLE001 - the run stops with its error
-            failed.setdefault(0, exc)
-            return nan_outputs()
-        return tuple(o[None] for o in outputs)
-
-    return one_step, one_sample
+def _stack(pairs, single: bool):
+    """Per-row pairs (a, b) as (A, B) stacked along the rows; the one pair for a single run."""
+    if single:
+        return pairs[0]
+    return np.array([p[0] for p in pairs]), np.array([p[1] for p in pairs])

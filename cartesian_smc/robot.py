@@ -537,6 +537,14 @@ class Robot:
         """q ⊕ dq: the configuration reached from q along the tangent vector dq (shape (n,))."""
         return pin.integrate(self.model, q, dq)
 
+    def difference(self, q0, q1) -> np.ndarray:
+        """q1 ⊖ q0: the tangent vector (shape (n,)) from q0 to q1; :meth:`integrate` inverted."""
+        return pin.difference(self.model, q0, q1)
+
+    def angles(self, q) -> np.ndarray:
+        """One coordinate per joint (shape (n,)) of q: the inverse of :meth:`configuration`."""
+        return pin.difference(self.model, pin.neutral(self.model), q)
+
     @property
     def joint_names(self) -> list:
         """Names of the n joints, in the order of q."""

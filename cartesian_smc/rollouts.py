@@ -41,6 +41,8 @@ __all__ = [
     "batch_group",
     "loop",
     "plus_of",
+    "note",
+    "one_row",
     "ideal",
     "simulate_batch",
     "MAX_SPEED",
@@ -76,7 +78,7 @@ def batch_group(plant, controller) -> tuple:
         plant.nq,
         plant.n,
         plant.m,
-        controller.n_state,
+        getattr(controller, "n_state", None),  # a controller of your own may not say
         key(getattr(controller, "sign", None)) if hasattr(controller, "sign") else None,
     )
 
@@ -154,15 +156,49 @@ def loop(plants, controllers, failed=None):
     def F(t, S):
         Q, V, Z = S[:, :nq], S[:, nq : nq + n], S[:, nq + n :]
         X, J, failures = tasks.measure(Q)
-        for row, exc in failures.items():
-            failed.setdefault(row, exc)
+        note(failed, failures)
         Xdot = np.matvec(J, V)
         U, Zdot, failures = law(t, Q, V, X, Xdot, Z)
-        for row, exc in failures.items():
-            failed.setdefault(row, exc)
+        note(failed, failures)
         return np.concatenate((V, dynamics(Q, V, U), Zdot), axis=1), (X, Xdot, U)
 
     return F
+
+
+def note(failed: dict, failures: dict) -> None:
+    """Add ``failures`` ``{row: exception}`` to ``failed``, keeping each row's first failure."""
+    for row, exc in failures.items():
+        failed.setdefault(row, exc)
+
+
+def one_row(step, sample, failed, plant):
+    """A single run's unbatched ``step(k, t, s)`` and ``sample`` as a stepper's batch of one.
+
+    An error of the run (a singular Ĵ, say) is noted in ``failed`` as row 0 and
+    the step gives NaN, so that :func:`simulate_batch` stops the run with it.
+    """
+
+    def nan_outputs():
+        m, n = plant.m, plant.n
+        return np.full((1, m), np.nan), np.full((1, m), np.nan), np.full((1, n), np.nan)
+
+    def one_step(k, t, S):
+        try:
+            s_next, outputs = step(k, t, S[0])
+        except Exception as exc:  # noqa: BLE001 - the run stops with its error
+            failed.setdefault(0, exc)
+            return np.full(S.shape, np.nan), nan_outputs()
+        return s_next[None], tuple(o[None] for o in outputs)
+
+    def one_sample(k, t, S):
+        try:
+            outputs = sample(k, t, S[0])
+        except Exception as exc:  # noqa: BLE001 - the run stops with its error
+            failed.setdefault(0, exc)
+            return nan_outputs()
+        return tuple(o[None] for o in outputs)
+
+    return one_step, one_sample
 
 
 def plus_of(plants):
@@ -266,14 +302,15 @@ def ideal(dt):
 
     def stepper(plants, controllers, failed, rows=None):  # rows: unused here
         F, plus = loop(plants, controllers, failed), plus_of(plants)
-        if len(plants) > 1:
-            return (lambda k, t, S: rk4_step(F, t, S, dt, plus)), (lambda k, t, S: F(t, S)[1])
 
-        def step(k, t, S):  # one run: unbatched inside the step
-            s_next, outputs = rk4_step(F, t, S[0], dt, plus)
-            return s_next[None], tuple(o[None] for o in outputs)
+        def step(k, t, S):
+            return rk4_step(F, t, S, dt, plus)
 
-        return step, (lambda k, t, S: tuple(o[None] for o in F(t, S[0])[1]))
+        def sample(k, t, S):
+            return F(t, S)[1]
+
+        # one run: unbatched inside the step (its F notes its own errors and gives NaN)
+        return (step, sample) if len(plants) > 1 else one_row(step, sample, failed, plants[0])
 
     return stepper
 

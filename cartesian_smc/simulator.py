@@ -164,19 +164,12 @@ def simulate(
         Ctrl-C during the run (a ``KeyboardInterrupt``); ``.result`` holds the
         run so far.
     """
-    steps = check_timing(dt, duration)
-    max_speed = _number("max_speed", max_speed)
-    if not max_speed > 0:  # NaN included
-        raise ValueError(f"max_speed must be > 0 rad/s, got {max_speed!r}")
-    q0, v0 = _initial(plant, q0, v0)
-    conditions = conditions or Conditions()
-    stepper = None if conditions.ideal else realistic.stepper(
-        dt, [realistic.RunConditions(plant, conditions)]
-    )
     run = Run(plant, controller, trajectory, q0, v0, scenario)
     try:
-        (outcome,) = simulate_batch([run], dt=dt, steps=steps, max_speed=max_speed,
-                                    stepper=stepper)
+        (outcome,) = simulate_many(
+            [run], dt=dt, duration=duration, max_speed=max_speed,
+            conditions=[conditions or Conditions()],
+        )
     except RunInterrupted as exc:
         raise RunInterrupted(exc.t, exc.result[0]) from None
     if isinstance(outcome, Exception):
@@ -213,6 +206,9 @@ def simulate_many(
         Each run's numbers are those :func:`simulate` gives it alone.
     """
     steps = check_timing(dt, duration)
+    max_speed = _number("max_speed", max_speed)
+    if not max_speed > 0:  # NaN included
+        raise ValueError(f"max_speed must be > 0 rad/s, got {max_speed!r}")
     conditions = list(conditions) if conditions is not None else [Conditions()] * len(runs)
     if len(conditions) != len(runs):
         raise ValueError(f"conditions: one per run ({len(runs)}), got {len(conditions)}")

@@ -464,10 +464,7 @@ def chunks(points, workers: int, batch_size: int = BATCH_SIZE) -> list:
     count = max(2 * workers, math.ceil(len(alike) / batch_size))
     count = math.ceil(count / workers) * workers
     alone = [_cost(p, True) for p in alike]
-    joining = [
-        _cost(p, False) if k and _alike(p) == _alike(alike[k - 1]) else alone[k]
-        for k, p in enumerate(alike)
-    ]
+    joining = _marginal_costs(alike)
 
     def cut(limit):  # the batches in order, each up to ``limit`` µs (or one point)
         starts, cost, size = [0], alone[0], 1
@@ -488,9 +485,14 @@ def chunks(points, workers: int, batch_size: int = BATCH_SIZE) -> list:
     return sorted(batches, key=lambda b: -batch_cost(b))
 
 
+def _marginal_costs(points) -> list:
+    """Each point's cost (µs) in a batch of ``points`` in order: alone after unlike ones."""
+    return [_cost(p, k == 0 or _alike(p) != _alike(points[k - 1])) for k, p in enumerate(points)]
+
+
 def batch_cost(batch) -> float:
     """Estimated cost (µs) of a batch of points (ordered as :func:`chunks` orders them)."""
-    return sum(_cost(p, k == 0 or _alike(p) != _alike(batch[k - 1])) for k, p in enumerate(batch))
+    return sum(_marginal_costs(batch))
 
 
 def _local(points, workers, pool=None):

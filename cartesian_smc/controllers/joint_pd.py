@@ -22,7 +22,6 @@ measured q(0).
 from __future__ import annotations
 
 import numpy as np
-import pinocchio as pin
 
 from ..batching import single, stack
 from ..linalg import RowFactors
@@ -65,10 +64,7 @@ class JointPD:
         from ..trajectory import solve_ik
 
         q_d = solve_ik(self.estimate, self.trajectory(0.0)[0], q)
-        if self.estimate.nq == self.estimate.n:
-            return q_d
-        model = self.estimate.model
-        return pin.difference(model, pin.neutral(model), q_d)  # joint coordinates
+        return q_d if self.estimate.nq == self.estimate.n else self.estimate.angles(q_d)
 
     def torque(self, t, q, v, x, xdot, z):
         """u = K_p (q_d − q) + K_d (q̇_d − q̇) + ĝ and ż = q̇_d, from the batched law."""
@@ -89,27 +85,15 @@ class _JointLaw:
         k_ik = stack(controllers, "k_ik")
         self._k_ik = k_ik if len(controllers) == 1 else k_ik[:, None]
         first = controllers[0].estimate
-        self._models = (
-            None if first.nq == first.n else [c.estimate.model for c in controllers]
-        )
-
-    def _each(self, function, *arrays):
-        """``function(model, *row)`` per row's estimated model; unbatched for one run."""
-        if arrays[0].ndim == 1:
-            return function(self._models[0], *arrays)
-        return np.array([function(m, *row) for m, *row in zip(self._models, *arrays,
-                                                               strict=True)])
+        self._on_group = first.nq != first.n  # continuous joints
 
     def __call__(self, t, Q, V, X, Xdot, Z):
         rows = self._rows
-        if self._models is None:  # q_d is its joint coordinates
-            Q_d = Z
-        else:  # continuous joints: q_d = neutral ⊕ z
-            Q_d = self._each(lambda m, z: pin.integrate(m, pin.neutral(m), z), Z)
+        Q_d = rows.each("configuration", Z) if self._on_group else Z  # q_d = neutral ⊕ z
         x_d, xdot_d, _ = rows.reference(t)
         x_hat, J_hat, failed = rows.measure(Q_d)  # the estimate at q_d
         factors = RowFactors(J_hat, Q_d, rows.rcond_min, "Ĵ", failed)
         qdot_d = factors.solve(xdot_d + self._k_ik * (x_d - x_hat))  # resolved rate, CLIK
-        error = Z - Q if self._models is None else self._each(pin.difference, Q, Q_d)
+        error = rows.each("difference", Q, Q_d) if self._on_group else Z - Q
         U = self._K_p * error + self._K_d * (qdot_d - V) + rows.each("_gravity", Q)
         return U, qdot_d, factors.failures  # ż = q̇_d (the joint groups are abelian)
