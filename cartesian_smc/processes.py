@@ -11,6 +11,14 @@ Every process pool of the package (``reproduce``, sweeps) comes from
 
 :func:`stop_pool` ends a pool at once (cancelled tasks, workers killed) when
 the parent stops early.
+
+The parent waits for its workers through :func:`finished` and :func:`result_of`,
+which return to the interpreter every :data:`SIGNAL_SLICE` seconds.  Python
+runs a signal handler only in the main thread, between bytecodes, while Linux
+may hand a process's SIGINT or SIGTERM to any thread that does not block it
+(the pool's own threads, NumPy's BLAS threads).  A wait with no timeout would
+then sit on until the next task finished; a sliced wait handles the signal
+within one slice.
 """
 
 from __future__ import annotations
@@ -20,12 +28,15 @@ import ctypes.util
 import os
 import signal
 import sys
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from contextlib import contextmanager
 
-__all__ = ["worker_pool", "stop_pool"]
+__all__ = ["worker_pool", "stop_pool", "finished", "result_of", "SIGNAL_SLICE"]
 
 _PR_SET_PDEATHSIG = 1
+#: Longest time (s) the main thread blocks in one call while it waits for other
+#: processes, so that a signal taken by another thread is handled that soon.
+SIGNAL_SLICE = 0.1
 
 
 def _worker_init(parent: int) -> None:
@@ -66,3 +77,31 @@ def worker_pool(workers: int):
         stop_pool(pool)
         raise
     pool.shutdown(wait=True)
+
+
+def finished(futures):
+    """The futures as they finish (as ``as_completed``), waiting in :data:`SIGNAL_SLICE` slices.
+
+    Parameters
+    ----------
+    futures : iterable of concurrent.futures.Future
+
+    Yields
+    ------
+    concurrent.futures.Future
+        Each future once it is done; those done together come in submission order.
+    """
+    pending = list(futures)
+    while pending:
+        wait(pending, timeout=SIGNAL_SLICE, return_when=FIRST_COMPLETED)
+        done, rest = [], []
+        for future in pending:
+            (done if future.done() else rest).append(future)
+        yield from done
+        pending = rest
+
+
+def result_of(future):
+    """``future.result()``, waited for in :data:`SIGNAL_SLICE` slices (see the module docstring)."""
+    for done in finished([future]):
+        return done.result()

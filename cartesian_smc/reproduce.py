@@ -35,7 +35,7 @@ from pathlib import Path
 from .experiments import PAPER_GAINS, build, paper_experiments, run_batch
 from .files import output_folder, write_text
 from .metrics import BAND, CHATTERING_FRACTION, strict_json, summarize
-from .processes import worker_pool
+from .processes import result_of, worker_pool
 from .report import (
     SLIDING_BAND,
     assess,
@@ -113,7 +113,7 @@ def _submit(pool, fn, items) -> list:
 
 def _gather(started) -> list:
     """The values of what :func:`_submit` started, in order."""
-    return [s.result() if isinstance(s, Future) else s for s in started]
+    return [result_of(s) if isinstance(s, Future) else s for s in started]
 
 
 def run_many(scenarios, workers: int = 2, pool=None):

@@ -68,7 +68,7 @@ import math
 import os
 import platform
 import re
-from concurrent.futures import CancelledError, as_completed
+from concurrent.futures import CancelledError
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -84,7 +84,7 @@ from .errors import (
 )
 from .experiments import _GAIN_NAMES, ALL_CONTROLLERS, Scenario, run_batch
 from .files import write_text
-from .processes import worker_pool
+from .processes import finished, worker_pool
 
 _SCHEDULER_ADDRESS = re.compile(r"[a-z][a-z0-9+.-]*://[^\s:/]+:\d{1,5}")
 
@@ -512,7 +512,7 @@ def _local(points, workers, pool=None):
 def _pooled(pool, batches):
     futures = [pool.submit(run_points, b) for b in batches]
     try:
-        for future in as_completed(futures):
+        for future in finished(futures):
             yield from future.result()
     except BrokenProcessPool as exc:
         raise SweepStoppedError(f"a local worker process died ({exc})") from None

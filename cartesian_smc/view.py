@@ -94,6 +94,9 @@ def connect(zmq_url: str | None = None, timeout: float = CONNECT_TIMEOUT):
     Returns
     -------
     meshcat.Visualizer
+        Its window waits for each answer in short slices
+        (:mod:`cartesian_smc.viewer_window`), so Ctrl-C and SIGTERM stop a
+        wait for a browser even when another thread takes the signal.
 
     Raises
     ------
@@ -102,9 +105,11 @@ def connect(zmq_url: str | None = None, timeout: float = CONNECT_TIMEOUT):
     """
     import meshcat
 
+    from .viewer_window import SlicedWindow
+
     if zmq_url is not None:
         _probe(zmq_url, timeout)
-    return meshcat.Visualizer(zmq_url=zmq_url)
+    return meshcat.Visualizer(window=SlicedWindow(zmq_url))
 
 
 def _probe(zmq_url: str, timeout: float) -> str:

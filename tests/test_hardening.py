@@ -458,6 +458,31 @@ def test_interrupting_a_sweep_leaves_no_worker_and_keeps_its_rows(tmp_path, sig,
 
 
 @pytest.mark.slow
+def test_sigterm_taken_by_another_thread_stops_a_sweep_before_its_batch_ends(tmp_path):
+    # The parent waits for a batch that takes about a minute; a SIGTERM handed to one of its
+    # other threads is handled within one slice of the wait (processes.finished), not when
+    # the batch ends.
+    command = _sweep_cli(tmp_path)
+    command[command.index("--workers") + 1] = "2"
+    command[command.index("param_error=-0.9:0.9:10")] = "param_error=-0.9:0.9:2"
+    command[command.index("--duration") + 1] = "600"
+    proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert _wait_for(lambda: len(_children(proc.pid)) >= 2, 30)
+        time.sleep(1.0)  # into the batches
+        others = _threads_taking(proc.pid, signal.SIGTERM)
+        assert others, "no other thread takes SIGTERM: this test would prove nothing"
+        os.kill(others[0], signal.SIGTERM)
+        _, err = proc.communicate(timeout=20)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 143, err
+    assert "Traceback" not in err and "rerun the same command to resume" in err
+
+
+@pytest.mark.slow
 def test_sigkill_of_reproduce_leaves_no_pool_worker(tmp_path):
     proc = subprocess.Popen([*CLI, "reproduce", "--no-animations", "--out", str(tmp_path)],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -496,6 +521,43 @@ def test_sigterm_of_a_live_view_leaves_no_meshcat_server(tmp_path):
     _, err = proc.communicate(timeout=30)
     assert proc.returncode == 143 and "terminated (SIGTERM)" in err and "Traceback" not in err
     assert _wait_for(lambda: not any(_alive(s) for s in servers), 10)
+
+
+def _threads_taking(pid: int, sig: int) -> list:
+    """Ids of the threads of ``pid``, other than its main thread, that do not block ``sig``."""
+    found = []
+    for task in Path(f"/proc/{pid}/task").iterdir():
+        status = (task / "status").read_text()
+        blocked = int(status.split("SigBlk:")[1].split()[0], 16)
+        if int(task.name) != pid and not blocked >> (sig - 1) & 1:
+            found.append(int(task.name))
+    return found
+
+
+@pytest.mark.slow
+def test_sigterm_taken_by_another_thread_still_stops_a_view_waiting_for_a_browser(tmp_path):
+    # Linux may hand a process's SIGTERM to any thread that does not block it (NumPy's BLAS
+    # threads do not); signalling such a thread directly makes that case certain.  Before
+    # the sliced wait (viewer_window) the main thread stayed in meshcat's recv for good.
+    result = simulate_short(tmp_path)
+    proc = subprocess.Popen([*CLI, "view", str(result)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    for _ in range(4):  # meshcat's two lines, then ours; the last one is printed just
+        line = proc.stdout.readline()  # before the wait for a browser
+    assert line.startswith("waiting for a browser"), line
+    others = _threads_taking(proc.pid, signal.SIGTERM)
+    assert others, "no other thread takes SIGTERM: this test would prove nothing"
+    os.kill(others[0], signal.SIGTERM)
+    try:
+        _, err = proc.communicate(timeout=30)
+    finally:  # a failure leaves no process behind: SIGTERM the main thread, then kill
+        if proc.poll() is None:
+            os.kill(proc.pid, signal.SIGTERM)
+            try:
+                proc.wait(10)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+    assert proc.returncode == 143 and "terminated (SIGTERM)" in err and "Traceback" not in err
 
 
 def test_view_of_a_partial_result_says_so(tmp_path, capsys):
