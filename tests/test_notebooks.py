@@ -1,5 +1,6 @@
 """The notebooks: stored without outputs, and each executed from a clean kernel."""
 
+import json
 from pathlib import Path
 
 import pytest
@@ -27,6 +28,9 @@ def test_the_notebooks_exist():
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
 def test_committed_notebook_holds_no_outputs(path):
     book = nbformat.read(path, as_version=4)
+    stored = json.loads(path.read_text(encoding="utf-8"))["cells"]  # as committed: nbformat
+    missing = [k for k, cell in enumerate(stored) if "id" not in cell]  # would add the ids
+    assert not missing, f"{path.name}: cells {missing} have no id (nbformat ≥ 4.5 asks for one)"
     for cell in book.cells:
         if cell.cell_type == "code":
             assert cell.outputs == [] and cell.execution_count is None, (
