@@ -121,7 +121,7 @@ class RobotMismatchError(CartesianSMCError, ValueError):
 
 
 class ViewerConnectionError(CartesianSMCError, ConnectionError):
-    """No meshcat server answered at the given ZMQ URL."""
+    """No meshcat server answered at the given ZMQ URL, or the one started has exited."""
 
 
 class SweepFolderError(CartesianSMCError, ValueError):

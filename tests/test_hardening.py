@@ -458,6 +458,26 @@ def test_interrupting_a_sweep_leaves_no_worker_and_keeps_its_rows(tmp_path, sig,
 
 
 @pytest.mark.slow
+def test_a_view_whose_meshcat_server_dies_says_so_instead_of_waiting(tmp_path):
+    result = simulate_short(tmp_path)
+    proc = subprocess.Popen([*CLI, "view", str(result)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        for _ in range(4):
+            line = proc.stdout.readline()
+        assert line.startswith("waiting for a browser"), line
+        (server,) = _children(proc.pid)
+        os.kill(server, signal.SIGKILL)
+        _, err = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            os.kill(proc.pid, signal.SIGTERM)
+            proc.wait(10)
+    assert proc.returncode == 2 and "Traceback" not in err, err
+    assert f"meshcat server this command started (pid {server}) exited" in err
+
+
+@pytest.mark.slow
 def test_sigterm_taken_by_another_thread_stops_a_sweep_before_its_batch_ends(tmp_path):
     # The parent waits for a batch that takes about a minute; a SIGTERM handed to one of its
     # other threads is handled within one slice of the wait (processes.finished), not when
