@@ -88,7 +88,7 @@ class ParameterError:
     seed: int | None = None
 
 
-def _read_urdf(path) -> Path:
+def checked_urdf(path) -> Path:
     """Check that ``path`` is a readable, well-formed URDF and return it."""
     path = Path(path)
     if not path.is_file():
@@ -321,7 +321,7 @@ class Robot:
         ModelError
             Missing file, malformed XML, or a URDF that Pinocchio rejects.
         """
-        path = _read_urdf(path)
+        path = checked_urdf(path)
         try:
             model = pin.buildModelFromUrdf(str(path))
         except (ValueError, RuntimeError) as exc:

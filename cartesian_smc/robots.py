@@ -32,7 +32,7 @@ import numpy as np
 
 from .assets import DEFAULT_GRAVITY, urdf_path
 from .errors import ModelError
-from .robot import STANDARD_GRAVITY, Robot
+from .robot import STANDARD_GRAVITY, Robot, checked_urdf
 
 __all__ = ["KNOWN_ROBOTS", "RobotSpec", "load_robot", "home_configuration", "GRAVITIES"]
 
@@ -76,12 +76,55 @@ KNOWN_ROBOTS = {
 }
 
 
+def _example_robot_names() -> list:
+    """The names example-robot-data can load (empty if its loader does not list them)."""
+    try:
+        import example_robot_data
+    except ImportError:  # pragma: no cover - a dependency of the package
+        raise ModelError("example-robot-data is not installed") from None
+
+    return sorted(getattr(example_robot_data.robots_loader, "ROBOTS", {}))
+
+
+def _check_name(name: str) -> None:
+    """Refuse a name that is neither ``"paper"``, a URDF file nor example-robot-data's."""
+    if name == "paper":
+        return
+    if str(name).endswith(".urdf"):
+        checked_urdf(name)
+        return
+    names = _example_robot_names()
+    if names and name not in names:
+        raise ModelError(
+            f"unknown robot {name!r}: give 'paper', a path to a .urdf file or an "
+            f"example-robot-data name ({', '.join(names)})"
+        )
+
+
+def _body_frames(name: str) -> list:
+    """The body frames of robot ``name`` (what a task frame may be), or [] if it does not load."""
+    import pinocchio as pin
+
+    try:
+        if str(name).endswith(".urdf"):
+            model = pin.buildModelFromUrdf(str(name))
+        else:
+            import example_robot_data
+
+            model = example_robot_data.load(name).model
+    except Exception:  # noqa: BLE001 - only for a hint; loading it again reports the error
+        return []
+    return [f.name for f in model.frames if f.type == pin.FrameType.BODY]
+
+
 def _spec(name: str, frame, task, offset) -> RobotSpec:
     known = KNOWN_ROBOTS.get(name)
     if known is None and not frame:
+        frames = _body_frames(name)
+        listed = f"; its body frames: {', '.join(frames)}" if frames else ""
         raise ModelError(
-            f"robot {name!r} has no default task frame: give one (frame=..., --frame); known "
-            f"robots: {sorted(KNOWN_ROBOTS)}"
+            f"robot {name!r} has no default task frame: give one (frame=..., --frame){listed}; "
+            f"the robots with defaults are {', '.join(sorted(KNOWN_ROBOTS))}"
         )
     known = known or RobotSpec(frame)
     return RobotSpec(
@@ -131,6 +174,7 @@ def load_robot(
         Unknown robot or frame (listing the known ones), a task the robot cannot
         have (m ≠ n, redundant), a gravity reading that does not apply.
     """
+    _check_name(name)
     spec = _spec(name, frame, task, offset)
     kwargs = {"offset": spec.offset, "task": spec.task, "gravity": _gravity(gravity)}
     if spec.task == "pose":
@@ -142,19 +186,12 @@ def load_robot(
     if str(name).endswith(".urdf"):
         return Robot.from_urdf(name, frame=spec.frame, **kwargs)
     try:
-        import example_robot_data
-    except ImportError:  # pragma: no cover - a dependency of the package
-        raise ModelError("example-robot-data is not installed") from None
-    try:
         return Robot.from_example_robot_data(name, spec.frame, **kwargs)
     except ModelError:
         raise
     except (ValueError, KeyError, ImportError, AttributeError) as exc:
-        known = sorted(getattr(example_robot_data.robots_loader, "ROBOTS", {}))
         raise ModelError(
-            f"unknown robot {name!r} ({type(exc).__name__}: {exc}): not 'paper', an "
-            f"example-robot-data name ({', '.join(known) or 'none found'}) or a path to a "
-            ".urdf file"
+            f"example-robot-data could not load robot {name!r} ({type(exc).__name__}: {exc})"
         ) from None
 
 
