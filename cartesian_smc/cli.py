@@ -270,8 +270,10 @@ def _robot(args, result):
 
 def _view(args) -> int:
     from .result import Result
-    from .view import ResultView, connect
+    from .view import ResultView, check_speed, connect
 
+    if args.html is None:
+        check_speed(args.speed)  # before a server is started
     result = Result.load(args.result)
     ghost = Result.load(args.ghost) if args.ghost else None
     for label, shown in (("result", result), ("ghost", ghost)):

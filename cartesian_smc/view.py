@@ -80,6 +80,17 @@ _CAMERA_DISTANCE_3D = 1.8
 _TRIAD_SCALE = 0.08
 
 
+def check_speed(speed) -> float:
+    """``speed`` (× real time) of :meth:`ResultView.play`, refused unless finite and > 0."""
+    try:
+        value = float(speed)
+    except (TypeError, ValueError):
+        value = math.nan
+    if not (math.isfinite(value) and value > 0):
+        raise ValueError(f"speed must be a positive multiple of real time, got {speed!r}")
+    return value
+
+
 def connect(zmq_url: str | None = None, timeout: float = CONNECT_TIMEOUT):
     """A meshcat visualizer on a new server, or on the one at ``zmq_url``.
 
@@ -489,8 +500,7 @@ class ResultView:
         ValueError
             ``speed`` is not positive.
         """
-        if not (math.isfinite(speed) and speed > 0):
-            raise ValueError(f"speed must be a positive multiple of real time, got {speed!r}")
+        check_speed(speed)
         runs = self._runs(self.draw(vis))
         target = self._target()
         frames = self._frames()

@@ -131,6 +131,15 @@ def test_bad_fps_refused(short_runs, fps):
         ResultView(short_runs["case1"], fps=fps)
 
 
+@pytest.mark.parametrize("speed", ["0", "-1", "nan", "inf"])
+def test_a_bad_speed_is_refused_before_a_meshcat_server_starts(short_runs, speed, tmp_path,
+                                                               capsys):
+    # with no --zmq-url, a server would start and wait for a browser: the check comes first
+    path = short_runs["case2"].save(tmp_path / "case2.npz")
+    assert main(["view", str(path), f"--speed={speed}"]) == 2
+    assert "speed must be a positive multiple of real time" in capsys.readouterr().err
+
+
 def test_bad_speed_refused(short_runs):
     view = ResultView(short_runs["case1"])
     with pytest.raises(ValueError, match="speed"):
