@@ -39,6 +39,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from .robot import check_seed
+
 __all__ = ["Conditions", "Plant"]
 
 
@@ -74,6 +76,8 @@ class Conditions:
             value = getattr(self, label)
             if not (isinstance(value, numbers.Real) and math.isfinite(value) and value >= 0):
                 raise ValueError(f"{label} must be a finite number ≥ 0, got {value!r}")
+        check_seed("noise_seed", self.noise_seed)
+        object.__setattr__(self, "noise_seed", int(self.noise_seed))  # NumPy integers too
         for label in ("viscous", "coulomb"):  # one value or one per joint: n is checked later
             _per_joint(label, getattr(self, label), np.size(getattr(self, label)))
         if self.control_dt is not None and not (

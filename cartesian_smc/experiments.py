@@ -45,7 +45,7 @@ from .controllers import (
     TransposePD,
 )
 from .controllers.gains import positive_scalar
-from .robot import check_parameter_error
+from .robot import check_parameter_error, check_seed
 from .robots import GRAVITIES, PAPER_Q0, home_configuration, load_robot
 from .rollouts import Run
 from .simulator import check_timing, simulate, simulate_many
@@ -309,6 +309,8 @@ class Scenario:
         check_timing(self.dt, self.duration)
         check_parameter_error("dynamic", self.dynamic_error, self.random_error)
         check_parameter_error("kinematic", self.kinematic_error, self.random_error)
+        check_seed("seed", self.seed)
+        object.__setattr__(self, "seed", int(self.seed))  # NumPy integers too, stored as int
         Circle(period=self.period)  # refuses a period that is not > 0
         self.conditions.samples_per_control(self.dt)
         if not isinstance(self.robot, str) or not self.robot:

@@ -43,6 +43,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import math
+import numbers
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
@@ -116,6 +117,21 @@ def check_parameter_error(label: str, e: float, random: bool = False) -> None:
             f"{label} parameter error must be a finite relative error > -1 "
             f"(and |e| < 1 when random=True, so every factor stays positive), got {e!r}"
         )
+
+
+def check_seed(label: str, seed, none: bool = False) -> None:
+    """Refuse a random seed that is not an integer ≥ 0 (None too, when ``none``).
+
+    Raises
+    ------
+    ValueError
+        ``seed`` is negative, not an integer (a bool or a float counts as not),
+        or None where it may not be.
+    """
+    if seed is None and none:
+        return
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
+        raise ValueError(f"{label} must be an integer ≥ 0, got {seed!r}")
 
 
 def _check_inertias(model: pin.Model) -> None:
@@ -784,6 +800,7 @@ class Robot:
         """
         check_parameter_error("dynamic", dynamic, random)
         check_parameter_error("kinematic", kinematic, random)
+        check_seed("seed", seed, none=True)
         rng = np.random.default_rng(seed)
 
         def factor(e, size=None):

@@ -23,6 +23,7 @@ from cartesian_smc.errors import SimulationError, SweepFolderError, SweepStopped
 from cartesian_smc.experiments import Scenario, build, paper_experiments
 from cartesian_smc.files import write_text
 from cartesian_smc.result import Result
+from cartesian_smc.robots import load_robot
 from cartesian_smc.simulator import simulate
 from cartesian_smc.sweep import grid, parse_vary, sweep
 from cartesian_smc.trajectory import PAPER_CIRCLE, Circle
@@ -104,6 +105,21 @@ def test_a_nan_gain_schedule_is_refused_before_the_run():
     est = cs.paper_arm().with_parameter_error(0.0, 0.0)
     with pytest.raises(ValueError, match=r"alpha\(t\) must return 2 finite values"):
         SlidingModeCartesian(est, PAPER_CIRCLE, 50, lambda t: np.array([np.nan, 1.0]), 0.01, 20)
+
+
+@pytest.mark.parametrize("seed", [-1, 1.5, True, "3"])
+def test_a_seed_that_is_not_a_non_negative_integer_is_refused_by_name(seed):
+    with pytest.raises(ValueError, match=f"^seed must be an integer ≥ 0, got {seed!r}"):
+        Scenario("case2", seed=seed)
+    with pytest.raises(ValueError, match="^noise_seed must be an integer ≥ 0"):
+        Conditions(noise_seed=seed)
+    with pytest.raises(ValueError, match="^seed must be an integer ≥ 0"):
+        load_robot("paper").with_parameter_error(0.5, random=True, seed=seed)
+
+
+def test_a_numpy_integer_seed_is_kept_as_an_int():
+    scenario = Scenario("case2", seed=np.int64(3), conditions=Conditions(noise_seed=np.uint8(4)))
+    assert type(scenario.seed) is int and type(scenario.conditions.noise_seed) is int
 
 
 def test_max_speed_nan_is_refused():
