@@ -1,5 +1,6 @@
 """Shared fixtures: the paper's arm, seeded random states, a meshcat server on loopback."""
 
+import contextlib
 import selectors
 import socket
 import subprocess
@@ -36,9 +37,9 @@ def free_port() -> int:
         return sock.getsockname()[1]
 
 
-@pytest.fixture(scope="session")
-def meshcat_server():
-    """A real meshcat server on 127.0.0.1, started for the tests and stopped after; its ZMQ URL."""
+@contextlib.contextmanager
+def meshcat_server_process():
+    """A real meshcat server on 127.0.0.1, killed on leaving: (its ZMQ URL, its process)."""
     url = f"tcp://127.0.0.1:{free_port()}"
     proc = subprocess.Popen(
         [sys.executable, "-u", "-m", "meshcat.servers.zmqserver", "--zmq-url", url],
@@ -54,7 +55,14 @@ def meshcat_server():
             if proc.poll() is not None or not selector.select(deadline - time.monotonic()):
                 pytest.fail(f"meshcat server did not start within 30 s: {lines}")
             lines.append(proc.stdout.readline().decode().strip())
-        yield url
+        yield url, proc
     finally:
         proc.kill()
         proc.wait(timeout=10)
+
+
+@pytest.fixture(scope="session")
+def meshcat_server():
+    """A meshcat server shared by the tests (:func:`meshcat_server_process`); its ZMQ URL."""
+    with meshcat_server_process() as (url, _):
+        yield url

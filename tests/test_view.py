@@ -5,13 +5,15 @@ import dataclasses
 import os
 import re
 import shutil
+import signal
 import subprocess
+import threading
 import time
 
 import numpy as np
 import pytest
 import umsgpack
-from conftest import free_port
+from conftest import free_port, meshcat_server_process
 
 from cartesian_smc import ModelError, Robot
 from cartesian_smc.cli import main
@@ -71,6 +73,29 @@ def test_unreachable_server_is_named_within_seconds():
 def test_malformed_zmq_url_is_refused():
     with pytest.raises(ViewerConnectionError, match="not-a-url"):
         connect("not-a-url", timeout=1.0)
+
+
+def test_a_server_that_stops_answering_is_given_up_on_with_its_url(short_runs, monkeypatch):
+    from cartesian_smc import viewer_window
+
+    monkeypatch.setattr(viewer_window, "ANSWER_TIMEOUT", 0.5)
+    with meshcat_server_process() as (url, server):
+        vis = connect(url)
+        server.send_signal(signal.SIGSTOP)  # alive, but no longer answering
+        raised = []
+
+        def draw():
+            try:
+                ResultView(short_runs["case2"]).draw(vis)
+            except ViewerConnectionError as exc:
+                raised.append(exc)
+
+        drawing = threading.Thread(target=draw, daemon=True)  # bounded even if it never ends
+        drawing.start()
+        drawing.join(30)
+        server.send_signal(signal.SIGCONT)
+        assert not drawing.is_alive() and len(raised) == 1
+        assert re.search(f"{url}.* has not answered for", str(raised[0]))
 
 
 def test_view_cli_plays_on_an_existing_server(meshcat_server, short_runs, tmp_path, capsys):
