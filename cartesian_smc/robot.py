@@ -63,6 +63,9 @@ _WORLD = pin.Convention.WORLD
 STANDARD_GRAVITY = 9.80665
 
 _TASK_POINT = "task_point"
+#: Joint displacements δ (rad or m, tangent to neutral) at which a 2-joint arm's plane of
+#: motion is probed: generic, so that no serial arm is singular at all three.
+_PLANE_PROBES = ((0.3, 0.7), (-0.6, 0.4), (0.9, -1.1))
 
 
 @dataclass(frozen=True)
@@ -215,9 +218,10 @@ class Robot:
         Position (m) of the task point in ``frame``; default the frame origin.
     axes : str or array-like, shape (m, 3), optional
         World axes along which the task point is measured (``"xy"``, ``"yz"``,
-        ``"xyz"``, or orthonormal rows).  Default: for a 2-joint arm whose joint
-        axes are parallel to one world axis, the two other world axes (the plane
-        of motion); for a 3-joint arm, ``"xyz"``.  Position tasks only.
+        ``"xyz"``, or orthonormal rows).  Default: for a 2-joint arm whose task
+        point moves in a plane normal to one world axis (revolute joints about
+        it, prismatic ones across it), the two other world axes; for a 3-joint
+        arm, ``"xyz"``.  Position tasks only.
     task : {"position", "pose"}, optional
         The task (:mod:`cartesian_smc.tasks`): the position of the task point
         along ``axes`` (default), or the 6-D pose of the frame.
@@ -372,7 +376,17 @@ class Robot:
         return cls(wrapper.model, frame, **kwargs)
 
     def _default_axes(self) -> np.ndarray:
-        """Task axes implied by the joint axes (see the class docstring)."""
+        """Task axes of a 3-joint arm (x, y, z) or of a planar 2-joint arm (its plane).
+
+        A 2-joint arm is planar here when its task point's velocities J_v q̇
+        (J_v its translation Jacobian, shape (3, 2)) span the same world plane
+        at every configuration probed: the normal J_v[:, 0] × J_v[:, 1] is
+        along one world axis e_k, and the task axes are the two others, in
+        cyclic order (e_{k+1}, e_{k+2}).  Revolute joints about e_k and
+        prismatic joints across it both qualify.  Probed: neutral ⊕ δ for
+        :data:`_PLANE_PROBES` (configurations where the two columns are
+        parallel are skipped).
+        """
         if self.n == 3:
             return np.eye(3)
         if self.n != 2:
@@ -381,15 +395,27 @@ class Robot:
                 f"task dimension m = 3 (position of {self.frame!r}) differs from the number of "
                 f"joints n = {self.n} of {self.name!r}: the paper's controllers need m = n{hint}"
             )
-        pin.computeJointJacobians(self.model, self.data, pin.neutral(self.model))
-        w = self.data.J[3:, :]
-        normal = w[:, 0] / (np.linalg.norm(w[:, 0]) or 1.0)
-        planar = np.linalg.norm(w[:, 0]) > 0 and np.allclose(np.cross(normal, w[:, 1]), 0)
-        k = int(np.argmax(np.abs(normal)))
-        if not planar or not np.isclose(abs(normal[k]), 1.0):
+        normals = []
+        for delta in _PLANE_PROBES:
+            q = pin.integrate(self.model, pin.neutral(self.model), np.asarray(delta))
+            J_v = pin.computeFrameJacobian(
+                self.model, self.data, q, self.frame_id, pin.LOCAL_WORLD_ALIGNED
+            )[:3]
+            normal = np.cross(J_v[:, 0], J_v[:, 1])
+            size = np.linalg.norm(normal)
+            if size > 1e-9 * np.linalg.norm(J_v[:, 0]) * np.linalg.norm(J_v[:, 1]):
+                normals.append(normal / size)
+        if not normals:
             raise ModelError(
-                f"cannot infer the task axes of {self.name!r}: its joint axes are not parallel to "
-                "one world axis; pass axes= (e.g. axes='xy')"
+                f"the task point of {self.name!r} (frame {self.frame!r}) moves along one line "
+                "at most at every configuration probed: its translation Jacobian has rank < 2 "
+                "(is the point on a joint axis? give an offset)"
+            )
+        k = int(np.argmax(np.abs(normals[0])))
+        if not all(np.isclose(abs(n[k]), 1.0) for n in normals):
+            raise ModelError(
+                f"cannot infer the task axes of {self.name!r}: its task point does not move in "
+                "one plane normal to a world axis; give Robot(..., axes=) (e.g. axes='xy')"
             )
         return np.eye(3)[[(k + 1) % 3, (k + 2) % 3]]
 

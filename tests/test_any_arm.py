@@ -5,6 +5,7 @@ import json
 import numpy as np
 import pytest
 
+from cartesian_smc import Robot
 from cartesian_smc.cli import main
 from cartesian_smc.errors import ModelError, WorkspaceError
 from cartesian_smc.experiments import Scenario, build, run
@@ -172,3 +173,64 @@ def test_a_sweep_runs_on_another_robot(tmp_path, capsys):
 
     rows = pd.read_csv(tmp_path / "rows.csv")
     assert len(rows) == 4 and (rows["status"] == "complete").all()
+
+
+def _two_joint_urdf(folder, first, second, tip=(0.5, 0.0, 0.0)):
+    """A 2-joint arm, joint 2 0.5 m along x from joint 1 and the tip at ``tip`` from joint 2.
+
+    ``first`` and ``second`` are (type, axis), e.g. ("prismatic", "1 0 0").
+    """
+    inertia = 'ixx="0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.02"'
+    joints = "".join(
+        f'<joint name="j{k}" type="{kind}"><parent link="l{k - 1}"/><child link="l{k}"/>'
+        f'<origin xyz="{0.5 * (k - 1)} 0 0"/><axis xyz="{axis}"/>'
+        '<limit lower="-3" upper="3" effort="100" velocity="5"/></joint>'
+        for k, (kind, axis) in enumerate((first, second), start=1)
+    )
+    links = "".join(
+        f'<link name="l{k}"><inertial><origin xyz="0.25 0 0"/><mass value="{m}"/>'
+        f"<inertia {inertia}/></inertial></link>"
+        for k, m in ((1, 2.0), (2, 1.0))
+    )
+    tip_joint = (f'<joint name="j3" type="fixed"><parent link="l2"/><child link="tip"/>'
+                 f'<origin xyz="{" ".join(map(str, tip))}"/></joint>')
+    path = folder / f"arm_{first[0]}_{second[0]}_{abs(hash((first, second, tip)))}.urdf"
+    path.write_text(f'<?xml version="1.0"?><robot name="two_joint"><link name="l0"/>{links}'
+                    f'<link name="tip"/>{joints}{tip_joint}</robot>')
+    return str(path)
+
+
+@pytest.mark.parametrize(
+    "first, second, axes",
+    [
+        (("prismatic", "1 0 0"), ("revolute", "0 0 1"), "xy"),  # a slider carrying an arm
+        (("prismatic", "1 0 0"), ("revolute", "0 1 0"), "zx"),  # the same, moving in x-z
+        (("revolute", "0 0 1"), ("revolute", "0 0 1"), "xy"),
+        (("prismatic", "1 0 0"), ("prismatic", "0 1 0"), "xy"),  # a gantry
+    ],
+)
+def test_the_plane_of_a_two_joint_arm_is_where_its_task_point_moves(tmp_path, first, second,
+                                                                    axes):
+    assert Robot.from_urdf(_two_joint_urdf(tmp_path, first, second), frame="tip").axis_names == axes
+
+
+def test_a_two_joint_arm_that_does_not_move_in_a_world_plane_is_refused(tmp_path):
+    tilted = _two_joint_urdf(tmp_path, ("revolute", "0 0 1"), ("revolute", "1 0 0"),
+                             tip=(0.5, 0.0, 0.3))
+    with pytest.raises(ModelError, match="does not move in one plane normal to a world axis"):
+        Robot.from_urdf(tilted, frame="tip")
+    on_axis = _two_joint_urdf(tmp_path, ("revolute", "0 0 1"), ("revolute", "0 0 1"))
+    with pytest.raises(ModelError, match="moves along one line at most .* give an offset"):
+        Robot.from_urdf(on_axis, frame="l2")  # joint 2's origin: only joint 1 moves it
+
+
+# Measured on the slider carrying an arm (3 s default scenario): Case 1 exact, 0.0027 mm;
+# Case 2 at +95 % error, 0.00029 mm.  Thresholds about 4× those.
+@pytest.mark.parametrize("controller, error, limit_mm", [("case1", 0.0, 0.01),
+                                                         ("case2", 0.95, 0.0012)])
+def test_the_paper_controllers_track_on_an_arm_with_a_prismatic_joint(tmp_path, controller,
+                                                                      error, limit_mm):
+    path = _two_joint_urdf(tmp_path, ("prismatic", "1 0 0"), ("revolute", "0 0 1"))
+    result = run(Scenario(controller, robot=path, frame="tip", dynamic_error=error,
+                          kinematic_error=error))
+    assert result.status == "complete" and _rms_mm(result) < limit_mm
