@@ -336,6 +336,7 @@ def _sweep(args) -> int:
         "dt": args.dt,
         "robot": args.robot,
         "gravity": args.gravity if args.robot == "paper" else "",
+        **_task_fields(args),
     }
     if args.saturate:
         base["saturate"] = True
@@ -387,7 +388,7 @@ def _compare(args) -> int:
         ) from None
     points = compare_points(
         args.robot, controllers, errors, tuple(args.gravity), args.seeds,
-        {"duration": args.duration, "dt": args.dt},
+        {"duration": args.duration, "dt": args.dt, **_task_fields(args)},
     )
     output_folder(args.out)
     print(f"{len(points)} runs; rows go to {args.out / 'runs' / 'rows.csv'}", flush=True)
@@ -413,6 +414,22 @@ def _add_timing(parser, defaults: bool = True):
     parser.add_argument(
         "--duration", type=float, default=3.0 if defaults else None, help="s (default 3)"
     )
+
+
+def _add_task(parser, which: str = "the robot's") -> None:
+    """--frame, --offset and --task, for every command that builds a scenario."""
+    parser.add_argument("--frame", help=f"task frame of {which} (default: its own)")
+    parser.add_argument("--offset", type=float, nargs=3, metavar=("X", "Y", "Z"),
+                        help="task point in the frame, m")
+    parser.add_argument("--task", choices=["position", "pose"], help="default: the robot's")
+
+
+def _task_fields(args) -> dict:
+    """The scenario fields of --frame, --offset and --task, those given."""
+    fields = _given(args, ("frame", "task"))
+    if args.offset is not None:
+        fields["offset"] = tuple(args.offset)
+    return fields
 
 
 def _add_gravity(parser, default="paper"):
@@ -504,10 +521,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--scenario", type=Path, metavar="FILE", help="scenario: .toml, .json, .npz")
     arm = sim.add_argument_group("robot and task (cartesian_smc.robots)")
     arm.add_argument("--robot", help="paper (default), an example-robot-data name, or a .urdf")
-    arm.add_argument("--frame", help="task frame (default: the robot's)")
-    arm.add_argument("--offset", type=float, nargs=3, metavar=("X", "Y", "Z"),
-                     help="task point in the frame, m")
-    arm.add_argument("--task", choices=["position", "pose"], help="default: the robot's")
+    _add_task(arm)
     _add_gravity(arm, default=None)
     path = sim.add_argument_group("trajectory (cartesian_smc.experiments.TRAJECTORIES)")
     path.add_argument("--trajectory", choices=["circle", "line", "figure_eight"])
@@ -655,6 +669,7 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--robot", default="paper",
                     help="paper (default), an example-robot-data name, or a .urdf; its "
                     "default scenario")
+    _add_task(sw)
     _add_gravity(sw)
     _add_timing(sw)
     sw.add_argument(
@@ -675,6 +690,7 @@ def build_parser() -> argparse.ArgumentParser:
         "ranked table) and compare.png into DIR.",
     )
     cmp.add_argument("--robot", nargs="+", default=["paper"], help="robots (default paper)")
+    _add_task(cmp, "every --robot")
     cmp.add_argument(
         "--controllers", nargs="+", default=["all"], metavar="NAME",
         help="controllers, or all (default): case1 case2 tbg osc jt_pd smc_bl "

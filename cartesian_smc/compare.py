@@ -56,12 +56,15 @@ def compare_points(
     return concatenate(*parts)
 
 
-def controller_costs(robots, controllers, repeats: int = 7, number: int = 50) -> dict:
+def controller_costs(robots, controllers, repeats: int = 7, number: int = 50,
+                     tasks: dict | None = None) -> dict:
     """Median cost (µs) of one controller evaluation, per (robot, controller).
 
     Each controller is timed at 16 states of a short run of its own on the
     robot's default scenario (0.6 s: past the TBG's t_b), with
-    :func:`cartesian_smc.timing.measure`.
+    :func:`cartesian_smc.timing.measure`.  ``tasks`` maps a robot to the
+    scenario fields of its task (``frame``, ``offset``, ``task``) where they
+    are not the robot's defaults (a URDF file has none).
     """
     from .costs import states
     from .timing import cycling, measure
@@ -69,7 +72,8 @@ def controller_costs(robots, controllers, repeats: int = 7, number: int = 50) ->
     costs = {}
     for robot in robots:
         for controller in controllers:
-            scenario = Scenario(controller, robot=robot, duration=0.6)
+            task = (tasks or {}).get(robot, {})
+            scenario = Scenario(controller, robot=robot, duration=0.6, **task)
             try:
                 built = build(scenario)
                 points = states(run(scenario, built))
@@ -101,7 +105,9 @@ def compare(points, out, *, workers=None, scheduler=None, progress=False, costs=
     frame["gravity"] = [p.scenario.gravity for p in points]
     robots = list(dict.fromkeys(frame["robot"]))
     controllers = list(dict.fromkeys(frame["controller"]))
-    cost = controller_costs(robots, controllers) if costs else {}
+    tasks = {p.scenario.robot: {"frame": p.scenario.frame, "offset": p.scenario.offset,
+                                "task": p.scenario.task} for p in points}
+    cost = controller_costs(robots, controllers, tasks=tasks) if costs else {}
     frame["cost_us"] = [
         cost.get((r, c), float("nan")) for r, c in zip(frame["robot"], frame["controller"],
                                                        strict=True)

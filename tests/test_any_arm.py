@@ -234,3 +234,25 @@ def test_the_paper_controllers_track_on_an_arm_with_a_prismatic_joint(tmp_path, 
     result = run(Scenario(controller, robot=path, frame="tip", dynamic_error=error,
                           kinematic_error=error))
     assert result.status == "complete" and _rms_mm(result) < limit_mm
+
+
+def test_the_adaptive_jacobian_refuses_a_prismatic_joint_by_name(tmp_path):
+    path = _two_joint_urdf(tmp_path, ("prismatic", "1 0 0"), ("revolute", "0 0 1"))
+    refusal = r"needs revolute joints; 'two_joint' has j1 \(JointModelPX\)"
+    with pytest.raises(ValueError, match=refusal):
+        build(Scenario("adaptive_jacobian", robot=path, frame="tip"))
+
+
+def test_compare_and_sweep_take_a_urdf_task_frame_from_the_command_line(tmp_path):
+    pd = pytest.importorskip("pandas")
+    path = _two_joint_urdf(tmp_path, ("prismatic", "1 0 0"), ("revolute", "0 0 1"))
+    common = ["--robot", path, "--frame", "tip", "--duration", "0.3", "--workers", "1",
+              "--no-progress"]
+    assert main(["compare", *common, "--controllers", "case2", "osc", "--param-error", "0.5",
+                 "--out", str(tmp_path / "c")]) == 0
+    rows = pd.read_csv(tmp_path / "c" / "compare.csv")
+    assert len(rows) == 2 and (rows["status"] == "complete").all()
+    assert rows["cost_us"].notna().all()  # timed on the same task frame
+    assert main(["sweep", *common, "--controller", "case2", "--vary", "param_error=0:0.5:2",
+                 "--out", str(tmp_path / "s")]) == 0
+    assert len(pd.read_csv(tmp_path / "s" / "rows.csv")) == 2

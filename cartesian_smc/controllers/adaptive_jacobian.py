@@ -25,7 +25,9 @@ Placements of joints attached to the base are constant offsets of x that
 ẋ does not see; they are not adapted.  Y_d is the estimated robot's
 nominal-reference regressor (its kinematics fixed at θ̂_k(0)).
 
-Position tasks only.  State z = (θ̂_d, θ̂_k).
+Position tasks on arms of revolute joints only: the sum holds when every
+joint rotates (a prismatic joint adds its displacement, which no length scale
+carries).  State z = (θ̂_d, θ̂_k).
 """
 
 from __future__ import annotations
@@ -57,6 +59,16 @@ class LinkScales:
         if robot.task.kind != "position":
             raise ValueError("the adaptive Jacobian controller is implemented for position tasks")
         model = robot.model
+        sliding = [
+            f"{model.names[j]} ({model.joints[j].shortname()})"
+            for j in range(1, model.njoints)
+            if not model.joints[j].shortname().startswith("JointModelR")  # revolute, any axis
+        ]
+        if sliding:
+            raise ValueError(
+                "the adaptive Jacobian controller's link-scale kinematics needs revolute joints; "
+                f"{robot.name!r} has {', '.join(sliding)}"
+            )
         self.robot = robot
         terms = [
             (int(model.parents[j]), model.jointPlacements[j].translation.copy(), model.names[j])
