@@ -162,9 +162,9 @@ def load_robot(
         Task frame, ``"position"`` or ``"pose"``, and the task point's offset (m)
         in the frame; default the robot's (module docstring).
     gravity : str, optional
-        One of :data:`GRAVITIES`; default in the plane for a planar task
-        (the paper's :data:`~cartesian_smc.assets.DEFAULT_GRAVITY`), ``"world"``
-        otherwise.
+        One of :data:`GRAVITIES`; default the paper's
+        :data:`~cartesian_smc.assets.DEFAULT_GRAVITY` for its arm and
+        ``"world"`` for every other robot, as a scenario resolves it.
     reference : array-like, shape (3, 3), optional
         R_ref of a pose task.
 
@@ -176,6 +176,8 @@ def load_robot(
     """
     _check_name(name)
     spec = _spec(name, frame, task, offset)
+    if gravity is None and name != "paper":
+        gravity = "world"
     kwargs = {"offset": spec.offset, "task": spec.task, "gravity": _gravity(gravity)}
     if spec.task == "pose":
         kwargs["reference"] = reference

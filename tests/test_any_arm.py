@@ -256,3 +256,16 @@ def test_compare_and_sweep_take_a_urdf_task_frame_from_the_command_line(tmp_path
     assert main(["sweep", *common, "--controller", "case2", "--vary", "param_error=0:0.5:2",
                  "--out", str(tmp_path / "s")]) == 0
     assert len(pd.read_csv(tmp_path / "s" / "rows.csv")) == 2
+
+
+def test_a_urdf_arm_gets_the_same_gravity_from_load_robot_describe_and_a_scenario(tmp_path,
+                                                                                   capsys):
+    from cartesian_smc.robots import load_robot
+
+    path = _two_joint_urdf(tmp_path, ("prismatic", "1 0 0"), ("revolute", "0 0 1"))  # in x-y
+    loaded = load_robot(path, frame="tip")
+    np.testing.assert_array_equal(loaded.gravity, [0.0, 0.0, -9.80665])  # "world", as documented
+    np.testing.assert_array_equal(build(Scenario("case2", robot=path, frame="tip"))[0].gravity,
+                                  loaded.gravity)
+    assert main(["describe", "--robot", path, "--frame", "tip"]) == 0
+    assert "gravity=[0.0, 0.0, -9.8066]" in capsys.readouterr().out
