@@ -175,6 +175,24 @@ def _check_inertias(model: pin.Model) -> None:
             )
 
 
+def _check_joints(model: pin.Model) -> None:
+    """Refuse a joint with more than one degree of freedom (a floating base, a ball joint).
+
+    The controllers put one torque on each joint; a free-flyer root (legged
+    robots and drones as example-robot-data loads them) has six unactuated
+    degrees of freedom, and is not a manipulator's.
+    """
+    for j in range(1, model.njoints):
+        joint = model.joints[j]
+        if joint.nv != 1:
+            raise ModelError(
+                f"joint {model.names[j]!r} of {model.name!r} is a {joint.shortname()} with "
+                f"{joint.nv} degrees of freedom: the controllers need one actuated degree of "
+                "freedom per joint (a floating base is not a manipulator's; load the arm "
+                "without it)"
+            )
+
+
 def _checked(*labels):
     """Decorate a method whose arguments are joint vectors of shape (n,).
 
@@ -278,6 +296,7 @@ class Robot:
             frame_id = model.addFrame(
                 pin.Frame(_TASK_POINT, parent.parentJoint, frame_id, placement, pin.OP_FRAME)
             )
+        _check_joints(model)
         _check_inertias(model)
         rcond_min = float(rcond_min)
         if not 0.0 <= rcond_min < 1.0:  # NaN included

@@ -79,6 +79,8 @@ def test_an_unreachable_start_says_how_close_inverse_kinematics_got():
     [
         ({"robot": "ur5", "task": "position"}, "m = 3 .* n = 6 .* task='pose'"),
         ({"robot": "panda", "frame": "panda_hand_tcp", "task": "pose"}, "redundant"),
+        ({"robot": "iris", "frame": "iris__rotor_3", "task": "pose"},
+         "'root_joint' of 'iris' is a JointModelFreeFlyer with 6 degrees of freedom"),
         ({"robot": "ur5", "frame": "no_such_frame"}, "unknown frame 'no_such_frame'.*tool0"),
         ({"robot": "no_such_robot"}, "unknown robot 'no_such_robot': .*, panda, .*ur5"),
         ({"robot": "panda"}, "no default task frame: .*body frames: .*panda_hand_tcp"),
