@@ -354,6 +354,9 @@ class Robot:
             Frame carrying the task point (default ``"ee"``).
         **kwargs
             Passed to :class:`Robot` (``offset``, ``axes``, ``gravity``, ...).
+            ``package_dirs`` defaults to the file's folder and the two above
+            it, where mesh paths relative to the file and ``package://``
+            paths of a description package that holds it are found.
 
         Raises
         ------
@@ -368,6 +371,11 @@ class Robot:
                 f"Pinocchio could not build a model from {str(path)!r}: {exc}"
             ) from exc
         kwargs.setdefault("source", str(path))
+        # meshes named relative to the file's folder, or package://<package>/... with the file
+        # in <package>/ or <package>/urdf/ (the usual layout of a ROS description package)
+        folder = path.resolve().parent
+        kwargs.setdefault("package_dirs", list(dict.fromkeys(map(str, (
+            folder, folder.parent, folder.parent.parent)))))
         return cls(model, frame, **kwargs)
 
     @classmethod

@@ -197,12 +197,20 @@ def load_robot(
         ) from None
 
 
+#: Joint displacements δ tried for the home of a robot that has none: every joint at δ
+#: (rad; m for a prismatic joint) from its neutral configuration, clipped into its limits.
+HOME_TRIALS = (0.3, 0.6, 0.9, 1.2)
+
+
 def home_configuration(name: str, robot: Robot) -> np.ndarray:
     """The robot's reference configuration q (shape (nq,)).
 
     A known robot: its ``home`` (:data:`KNOWN_ROBOTS`).  Another
-    example-robot-data robot: its ``q0``.  A URDF file, or a robot without a
-    ``q0``: 0.3 rad on every joint (off the stretched zero configuration).
+    example-robot-data robot: its ``q0`` if the task Jacobian is regular there.
+    A URDF file, or a robot without a regular ``q0`` (most are the stretched,
+    singular zero configuration): of neutral ⊕ δ for δ in :data:`HOME_TRIALS`,
+    the best-conditioned (largest σ_min/σ_max of the task Jacobian), so that a
+    default trajectory about it keeps clear of the workspace's boundary.
     """
     known = KNOWN_ROBOTS.get(name)
     if known is not None:
@@ -212,6 +220,29 @@ def home_configuration(name: str, robot: Robot) -> np.ndarray:
         import example_robot_data
 
         q0 = getattr(example_robot_data.load(name), "q0", None)
-    if q0 is None or len(q0) != robot.nq:
-        return robot.configuration(np.full(robot.n, 0.3))
-    return np.array(q0, dtype=float)
+    if q0 is not None and len(q0) == robot.nq and _conditioning(robot, np.array(q0)) > 0:
+        return np.array(q0, dtype=float)
+    trials = [_clipped(robot, robot.configuration(np.full(robot.n, d))) for d in HOME_TRIALS]
+    return max(trials, key=lambda q: _conditioning(robot, q))  # the first of equals
+
+
+def _conditioning(robot: Robot, q) -> float:
+    """σ_min/σ_max of the task Jacobian at q (pose tasks: about the orientation at q), or 0."""
+    task = robot.with_task("pose", reference=robot.placement(q).rotation) if (
+        robot.task.kind == "pose") else robot
+    J = task.jacobian(q)
+    sigma = np.linalg.svd(J, compute_uv=False)
+    rcond = sigma[-1] / sigma[0] if sigma[0] > 0 else 0.0
+    return float(rcond) if rcond > robot.rcond_min else 0.0
+
+
+def _clipped(robot: Robot, q) -> np.ndarray:
+    """q with each joint of one coordinate moved into its URDF position limits (if any)."""
+    q = q.copy()
+    low, high = robot.model.lowerPositionLimit, robot.model.upperPositionLimit
+    for j in range(1, robot.model.njoints):
+        joint = robot.model.joints[j]
+        i = joint.idx_q
+        if joint.nq == 1 and low[i] < high[i]:
+            q[i] = min(max(q[i], low[i]), high[i])
+    return q

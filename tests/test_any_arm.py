@@ -1,9 +1,12 @@
 """The paper's controllers on other arms and tasks: closed loops, scenarios, files, CLI."""
 
 import json
+import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
+from test_view import scene_commands
 
 from cartesian_smc import Robot
 from cartesian_smc.cli import main
@@ -11,7 +14,9 @@ from cartesian_smc.errors import ModelError, WorkspaceError
 from cartesian_smc.experiments import Scenario, build, run
 from cartesian_smc.metrics import error_norm, orientation_error, steady_window
 from cartesian_smc.result import Result
+from cartesian_smc.robots import home_configuration, load_robot
 from cartesian_smc.scenario_file import load_scenario, save_scenario
+from cartesian_smc.view import ResultView
 
 
 def _rms_mm(result):
@@ -262,8 +267,6 @@ def test_compare_and_sweep_take_a_urdf_task_frame_from_the_command_line(tmp_path
 
 def test_a_urdf_arm_gets_the_same_gravity_from_load_robot_describe_and_a_scenario(tmp_path,
                                                                                    capsys):
-    from cartesian_smc.robots import load_robot
-
     path = _two_joint_urdf(tmp_path, ("prismatic", "1 0 0"), ("revolute", "0 0 1"))  # in x-y
     loaded = load_robot(path, frame="tip")
     np.testing.assert_array_equal(loaded.gravity, [0.0, 0.0, -9.80665])  # "world", as documented
@@ -271,3 +274,34 @@ def test_a_urdf_arm_gets_the_same_gravity_from_load_robot_describe_and_a_scenari
                                   loaded.gravity)
     assert main(["describe", "--robot", path, "--frame", "tip"]) == 0
     assert "gravity=[0.0, 0.0, -9.8066]" in capsys.readouterr().out
+
+
+# Measured: the two-link arm above (links 0.5 m and 0.5 m) with its default scenario, Case 2
+# at +95 %: 0.00049 mm (its home, joints at 1.2 rad, is the best conditioned of HOME_TRIALS;
+# at 0.3 rad the default circle left its workspace).  Threshold about 4× that.
+def test_a_urdf_arm_of_ones_own_runs_its_default_scenario(tmp_path):
+    path = _two_joint_urdf(tmp_path, ("revolute", "0 0 1"), ("revolute", "0 0 1"))
+    np.testing.assert_array_equal(home_configuration(path, load_robot(path, frame="tip")),
+                                  [1.2, 1.2])
+    result = run(Scenario("case2", robot=path, frame="tip"))
+    assert result.status == "complete" and _rms_mm(result) < 0.002
+
+
+@pytest.mark.parametrize("reference", ["package://my_arm_description/meshes/shoulder.stl",
+                                       "../meshes/shoulder.stl"])
+def test_the_meshes_of_a_description_package_are_found_and_drawn(tmp_path, reference):
+    package = tmp_path / "my_arm_description"
+    (package / "urdf").mkdir(parents=True)
+    (package / "meshes").mkdir()
+    ur5 = Path(load_robot("ur5").source).resolve().parents[1]  # ur_description
+    shutil.copy(ur5 / "meshes" / "ur5" / "collision" / "shoulder.stl", package / "meshes")
+    text = Path(_two_joint_urdf(tmp_path, ("revolute", "0 0 1"), ("revolute", "0 0 1"))).read_text()
+    text = text.replace('<link name="l1"><inertial>',
+                        f'<link name="l1"><visual><geometry><mesh filename="{reference}"/>'
+                        "</geometry></visual><inertial>")
+    urdf = package / "urdf" / "arm.urdf"
+    urdf.write_text(text)
+    result = run(Scenario("case2", robot=str(urdf), frame="tip", duration=0.1))
+    meshes = [c for c in scene_commands(ResultView(result).html()) if c["type"] == "set_object"
+              and c["path"].endswith("visuals/l1_0")]
+    assert meshes and meshes[0]["object"]["geometries"][0]["format"] == "stl"
