@@ -73,7 +73,8 @@ def _describe(args) -> int:
 
     from .robots import load_robot
 
-    arm = load_robot(args.robot, frame=args.frame, task=args.task, gravity=args.gravity)
+    arm = load_robot(args.robot, frame=args.frame, task=args.task, offset=args.offset,
+                     gravity=args.gravity)
     model = arm.model
     print(arm)
     print(f"  source: {arm.source}")
@@ -416,7 +417,7 @@ def _add_timing(parser, defaults: bool = True):
     )
 
 
-def _add_task(parser, which: str = "the robot's") -> None:
+def _add_task(parser, which: str = "the robot") -> None:
     """--frame, --offset and --task, for every command that builds a scenario."""
     parser.add_argument("--frame", help=f"task frame of {which} (default: its own)")
     parser.add_argument("--offset", type=float, nargs=3, metavar=("X", "Y", "Z"),
@@ -465,8 +466,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     describe.add_argument("--robot", default="paper",
                           help="paper (default), an example-robot-data name, or a .urdf")
-    describe.add_argument("--frame", help="task frame (default: the robot's)")
-    describe.add_argument("--task", choices=["position", "pose"], help="default: the robot's")
+    _add_task(describe)
     _add_gravity(describe, default=None)
     describe.set_defaults(func=_describe)
 
