@@ -7,11 +7,11 @@ states); all arrays in SI units:
 key        shape      meaning
 ========== ========== ===========================================================
 t          (N,)       time (s)
-q, v       (N, n)     joint position (rad) and velocity (rad/s)
+q, v       (N, n)     joint position (rad; m for a prismatic joint) and velocity (rad/s; m/s)
 x, xdot    (N, m)     measured task position (m) and velocity (m/s)
 x_d        (N, m)     desired position (m)
 xdot_d     (N, m)     desired velocity (m/s)
-u          (N, n)     joint torque (N·m) applied from t[k] to t[k+1]
+u          (N, n)     joint torque (N·m; N for a prismatic joint) applied from t[k] to t[k+1]
 z          (N, n_z)   controller state (Θ̂ for Case 1; σ and S_x(t₀) for Case 2)
 meta       ()         JSON text: controller, robot, status, message, scenario
 ========== ========== ===========================================================
@@ -205,8 +205,8 @@ class Result:
     def to_dataframe(self):
         """The recorded time series as a :class:`pandas.DataFrame`, one row per sample.
 
-        Columns: ``t`` (s), then ``q[i]`` (rad), ``v[i]`` (rad/s), ``x[j]``,
-        ``xdot[j]``, ``x_d[j]``, ``xdot_d[j]`` (m, m/s), ``u[i]`` (N·m) and
+        Columns: ``t`` (s), then ``q[i]`` (rad, or m), ``v[i]`` (rad/s, or m/s), ``x[j]``,
+        ``xdot[j]``, ``x_d[j]``, ``xdot_d[j]`` (m, m/s), ``u[i]`` (N·m, or N) and
         the controller state under its labels (:attr:`state_labels`).
         """
         import pandas as pd
