@@ -64,7 +64,8 @@ STANDARD_GRAVITY = 9.80665
 
 _TASK_POINT = "task_point"
 #: Joint displacements δ (rad or m, tangent to neutral) at which a 2-joint arm's plane of
-#: motion is probed: generic, so that no serial arm is singular at all three.
+#: motion is probed: three different elbow angles, so that a planar arm that is not
+#: singular everywhere is regular at one of them at least.
 _PLANE_PROBES = ((0.3, 0.7), (-0.6, 0.4), (0.9, -1.1))
 
 

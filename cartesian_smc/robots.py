@@ -227,7 +227,10 @@ def home_configuration(name: str, robot: Robot) -> np.ndarray:
 
 
 def _conditioning(robot: Robot, q) -> float:
-    """σ_min/σ_max of the task Jacobian at q (pose tasks: about the orientation at q), or 0."""
+    """σ_min/σ_max of the task Jacobian at q (a pose task: about the orientation at q).
+
+    0 where it is below the robot's ``rcond_min`` (a configuration the loop refuses).
+    """
     task = robot.with_task("pose", reference=robot.placement(q).rotation) if (
         robot.task.kind == "pose") else robot
     J = task.jacobian(q)
