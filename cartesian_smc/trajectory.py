@@ -526,7 +526,7 @@ def _check_workspace(robot, trajectory, duration, q, samples, tol, max_iter):
                     f"the desired path at t = {t:.4g} s, x_d = {format_vector(x_d)} m, reaches a "
                     f"singular configuration of {robot.name!r} near q = {format_vector(q)} rad "
                     f"(smallest singular value {exc.sigma_min:.2e}): it leaves the "
-                    "singularity-free workspace"
+                    f"singularity-free workspace; {_SHRINK}"
                 ) from exc
             scale = min(1.0, 0.5 / max(np.abs(step).max(), 1e-300))  # at most 0.5 rad a step
             q = robot.integrate(q, scale * step)
@@ -534,8 +534,15 @@ def _check_workspace(robot, trajectory, duration, q, samples, tol, max_iter):
             raise WorkspaceError(
                 f"the desired point x_d = {format_vector(x_d)} m at t = {t:.4g} s is out of reach "
                 f"of {robot.name!r} (closest found {format_vector(robot.position(q))} m, "
-                f"{math.sqrt(r @ r):.3g} m away)"
+                f"{math.sqrt(r @ r):.3g} m away); {_SHRINK}"
             )
+
+
+#: What to do about a desired path that leaves the workspace (the end of those messages).
+_SHRINK = (
+    "make the trajectory smaller (radius, size, displacement) or move it (center, q0) "
+    "toward the middle of the workspace"
+)
 
 
 def solve_ik(robot, x_target, q_guess, tol: float = 1e-10, max_iter: int = 300):
