@@ -355,9 +355,9 @@ class Robot:
             Frame carrying the task point (default ``"ee"``).
         **kwargs
             Passed to :class:`Robot` (``offset``, ``axes``, ``gravity``, ...).
-            ``package_dirs`` defaults to the file's folder and the two above
-            it, where mesh paths relative to the file and ``package://``
-            paths of a description package that holds it are found.
+            ``package_dirs`` defaults to the file's folder and every folder
+            above it, where mesh paths relative to the file and ``package://``
+            paths of a package that holds it are found.
 
         Raises
         ------
@@ -373,10 +373,9 @@ class Robot:
             ) from exc
         kwargs.setdefault("source", str(path))
         # meshes named relative to the file's folder, or package://<package>/... with the file
-        # in <package>/ or <package>/urdf/ (the usual layout of a ROS description package)
+        # anywhere inside <package> (e.g. <package>/urdf/, the usual layout)
         folder = path.resolve().parent
-        kwargs.setdefault("package_dirs", list(dict.fromkeys(map(str, (
-            folder, folder.parent, folder.parent.parent)))))
+        kwargs.setdefault("package_dirs", [str(folder), *map(str, folder.parents)])
         return cls(model, frame, **kwargs)
 
     @classmethod

@@ -305,3 +305,10 @@ def test_the_meshes_of_a_description_package_are_found_and_drawn(tmp_path, refer
     meshes = [c for c in scene_commands(ResultView(result).html()) if c["type"] == "set_object"
               and c["path"].endswith("visuals/l1_0")]
     assert meshes and meshes[0]["object"]["geometries"][0]["format"] == "stl"
+
+
+def test_an_example_robot_data_urdf_loaded_by_its_path_finds_its_package_meshes():
+    # ur5_robot.urdf names package://example-robot-data/..., four folders above the file
+    by_path = Robot.from_urdf(load_robot("ur5").source, frame="tool0", task="pose")
+    meshes = [g.meshPath for g in by_path.visual_model().geometryObjects]
+    assert len(meshes) >= 6 and all(Path(m).is_file() for m in meshes)
