@@ -422,7 +422,8 @@ def _add_task(parser, which: str = "the robot") -> None:
     parser.add_argument("--frame", help=f"task frame of {which} (default: its own)")
     parser.add_argument("--offset", type=float, nargs=3, metavar=("X", "Y", "Z"),
                         help="task point in the frame, m")
-    parser.add_argument("--task", choices=["position", "pose"], help="default: the robot's")
+    parser.add_argument("--task", choices=["position", "pose", "planar_pose"],
+                        help="default: the robot's")
 
 
 def _task_fields(args) -> dict:
@@ -612,7 +613,8 @@ def build_parser() -> argparse.ArgumentParser:
     view.add_argument("--frame", default="ee", help="task frame of --urdf (default ee)")
     view.add_argument("--offset", type=float, nargs=3, metavar=("X", "Y", "Z"),
                       help="task point in --frame, m")
-    view.add_argument("--task", choices=["position", "pose"], help="task of --urdf")
+    view.add_argument("--task", choices=["position", "pose", "planar_pose"],
+                      help="task of --urdf")
     view.add_argument(
         "--keep-open",
         action="store_true",

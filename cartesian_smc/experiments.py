@@ -55,6 +55,7 @@ from .trajectory import (
     ConstantOrientation,
     FigureEight,
     Line,
+    PlanarPoseTrajectory,
     PoseTrajectory,
     Slerp,
     check_workspace,
@@ -221,13 +222,15 @@ class Scenario:
         ``"paper"`` (default), an example-robot-data name or a URDF path
         (:mod:`cartesian_smc.robots`).
     frame, offset, task : optional
-        Task frame, the task point's offset in it (m) and ``"position"`` or
-        ``"pose"``; empty: the robot's defaults.
+        Task frame, the task point's offset in it (m) and ``"position"``,
+        ``"pose"`` or ``"planar_pose"`` (a planar 3-joint arm: position in its
+        plane and angle about the normal); empty: the robot's defaults.
     trajectory : dict
         Kind and settings (:data:`TRAJECTORIES`, e.g. ``{"kind": "circle",
         "radius": 0.05}``); empty: the paper's circle for its arm, a circle of
-        5 cm about the reference position for other robots.  Pose tasks add an
-        ``orientation`` table (:data:`ORIENTATIONS`).
+        5 cm about the reference position for other robots.  Pose and planar
+        pose tasks add an ``orientation`` table (:data:`ORIENTATIONS`; for a
+        planar pose it turns about the plane's normal, the default axis).
     start_offset : tuple of float
         With q0 empty, solve q0 by inverse kinematics so that the start lies this
         far (m, along the task's position coordinates) from x_d(0); empty: start at
@@ -315,8 +318,10 @@ class Scenario:
         self.conditions.samples_per_control(self.dt)
         if not isinstance(self.robot, str) or not self.robot:
             raise ValueError(f"robot must be a name or a URDF path, got {self.robot!r}")
-        if self.task not in ("", "position", "pose"):
-            raise ValueError(f"task must be 'position' or 'pose', got {self.task!r}")
+        if self.task not in ("", "position", "pose", "planar_pose"):
+            raise ValueError(
+                f"task must be 'position', 'pose' or 'planar_pose', got {self.task!r}"
+            )
         if self.trajectory:
             _check_spec("trajectory", self.trajectory, TRAJECTORIES)
             if "orientation" in self.trajectory:
@@ -434,12 +439,14 @@ def make_trajectory(spec: dict, robot, home, period: float, paper: bool):
     point's position at the reference configuration ``home``, in the horizontal
     plane (normal z) for 3-D tasks; the period is the scenario's ``period``.
     Pose tasks: the orientation law starts at the frame's orientation at
-    ``home`` (constant by default), which is also the task's R_ref.
+    ``home`` (constant by default), which is also the task's R_ref.  Planar
+    pose tasks: the same, in the plane, the law turning about its normal.
     """
     pose = robot.task.kind == "pose"
-    m = 3 if pose else robot.m
+    planar_pose = robot.task.kind == "planar_pose"
+    m = 3 if pose else 2 if planar_pose else robot.m
     placement = robot.placement(home)
-    position = placement.translation if pose else robot.position(home)
+    position = placement.translation if pose else robot.position(home)[:m]
     kind = spec.get("kind", "circle")
     if kind == "circle":
         radius = float(spec.get("radius", 0.1 if paper else 0.05))
@@ -466,26 +473,34 @@ def make_trajectory(spec: dict, robot, home, period: float, paper: bool):
             float(spec.get("period", period)),
             **({"normal": _vector(spec, "normal", (0, 0, 1), 3)} if m == 3 else {}),
         )
-    if not pose:
+    if not (pose or planar_pose):
         if "orientation" in spec:
-            raise ValueError("an orientation law needs a pose task (task = 'pose')")
+            raise ValueError(
+                "an orientation law needs a pose task (task = 'pose' or 'planar_pose')"
+            )
         return trajectory
-    law = _orientation(spec.get("orientation", {}), placement.rotation, period)
+    R = placement.rotation
+    if planar_pose:  # the law turns about the normal, in the frame's axes b = Rᵀ n
+        normal = robot.task.normal
+        law = _orientation(spec.get("orientation", {}), R, period, R.T @ normal)
+        return PlanarPoseTrajectory(trajectory, law, normal)
+    law = _orientation(spec.get("orientation", {}), R, period, np.array([0.0, 0.0, 1.0]))
     return PoseTrajectory(trajectory, law)
 
 
-def _orientation(spec: dict, home_R, period: float):
+def _orientation(spec: dict, home_R, period: float, axis):
+    """The orientation law of ``spec`` from ``home_R``; ``axis`` (frame axes) is the default."""
     kind = spec.get("kind", "constant")
     if kind == "constant":
         return ConstantOrientation(home_R)
     if kind == "axis":
         return AxisRotation(
             home_R,
-            _vector(spec, "axis", (0.0, 0.0, 1.0), 3),
+            _vector(spec, "axis", axis, 3),
             float(spec.get("amplitude", 0.3)),
             float(spec.get("period", period)),
         )
-    rotation = _vector(spec, "rotation", (0.0, 0.0, 0.5), 3)
+    rotation = _vector(spec, "rotation", 0.5 * np.asarray(axis), 3)
     return Slerp(home_R, home_R @ pin.exp3(rotation), float(spec.get("duration", 2.0)))
 
 
@@ -511,8 +526,8 @@ def build(scenario: Scenario) -> Built:
         trajectory = Circle(period=s.period)  # the paper's circle
     else:
         trajectory = make_trajectory(s.trajectory, true, home, s.period, paper)
-    if true.task.kind == "pose":  # orientations measured about the desired one at t = 0
-        true = true.with_task("pose", reference=trajectory.reference)
+    if true.task.kind != "position":  # orientations measured about the desired one at t = 0
+        true = true.with_reference(trajectory.reference)
     if s.q0 or (paper and not s.start_offset):
         q0 = true.configuration(s.q0 or PAPER_Q0)
     elif s.start_offset:

@@ -53,11 +53,12 @@ import pinocchio as pin
 
 from .errors import ModelError, format_vector
 from .linalg import RCOND_MIN, solve_checked
-from .tasks import PoseTask, PositionTask
+from .tasks import PlanarPoseTask, PoseTask, PositionTask
 
 __all__ = ["Robot", "ParameterError", "STANDARD_GRAVITY", "check_parameter_error"]
 
 _WORLD = pin.Convention.WORLD
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 #: Standard gravity (m/s²).
 STANDARD_GRAVITY = 9.80665
@@ -240,12 +241,14 @@ class Robot:
         ``"xyz"``, or orthonormal rows).  Default: for a 2-joint arm whose task
         point moves in a plane normal to one world axis (revolute joints about
         it, prismatic ones across it), the two other world axes; for a 3-joint
-        arm, ``"xyz"``.  Position tasks only.
-    task : {"position", "pose"}, optional
+        arm, ``"xyz"``.  Position tasks, and the plane of a planar pose task
+        (default: the plane its task point moves in, as for a 2-joint arm).
+    task : {"position", "pose", "planar_pose"}, optional
         The task (:mod:`cartesian_smc.tasks`): the position of the task point
-        along ``axes`` (default), or the 6-D pose of the frame.
+        along ``axes`` (default), the 6-D pose of the frame, or for a planar
+        3-joint arm the position in its plane and the angle about the normal.
     reference : array-like, shape (3, 3), optional
-        R_ref of a pose task (default identity).
+        R_ref of a pose or planar pose task (default identity).
     gravity : str or array-like, shape (3,), optional
         Gravity acceleration in the world frame (m/s²), or for a planar task
         ``"in_plane"`` (−g along the second task axis: the plane is vertical) or
@@ -321,8 +324,17 @@ class Robot:
             if axes is not None:
                 raise ModelError("a pose task has no axes (it is the frame's full pose)")
             self.task = PoseTask(model, self.data, frame_id, reference)
+        elif task == "planar_pose":
+            if self.n != 3:
+                raise ModelError(
+                    f"a planar pose task (m = 3: two positions and an angle) needs a 3-joint "
+                    f"arm; {self.name!r} has n = {self.n}"
+                )
+            plane = self._plane() if axes is None else axes
+            self.task = PlanarPoseTask(model, self.data, frame_id, plane, reference)
+            self._check_turns_in_plane()
         else:
-            raise ModelError(f"task must be 'position' or 'pose', got {task!r}")
+            raise ModelError(f"task must be 'position', 'pose' or 'planar_pose', got {task!r}")
         self.m = self.task.m
         if self.m != self.n:
             kind = "redundant" if self.n > self.m else "under-actuated for it"
@@ -330,8 +342,9 @@ class Robot:
                 f"task dimension m = {self.m} ({self.task.describe()} of {frame!r}) differs from "
                 f"the number of joints n = {self.n} of {self.name!r}: the arm is {kind}. The "
                 "paper's controllers invert the task Jacobian, so they need a square one "
-                "(m = n): a 2- or 3-joint arm with a position task, a 6-joint arm with a pose "
-                "task (task='pose'); redundant arms (n > 6, e.g. panda) are not supported"
+                "(m = n): a 2- or 3-joint arm with a position task, a planar 3-joint arm with a "
+                "planar pose (task='planar_pose'), a 6-joint arm with a pose task (task='pose'); "
+                "redundant arms (n > 6, e.g. panda) are not supported"
             )
         # the hot-path kernels are the task's own (one bound call each)
         self._jacobian = self.task.jacobian
@@ -403,17 +416,7 @@ class Robot:
         return cls(wrapper.model, frame, **kwargs)
 
     def _default_axes(self) -> np.ndarray:
-        """Task axes of a 3-joint arm (x, y, z) or of a planar 2-joint arm (its plane).
-
-        A 2-joint arm is planar here when its task point's velocities J_v q̇
-        (J_v its translation Jacobian, shape (3, 2)) span the same world plane
-        at every configuration probed: the normal J_v[:, 0] × J_v[:, 1] is
-        along one world axis e_k, and the task axes are the two others, in
-        cyclic order (e_{k+1}, e_{k+2}).  Revolute joints about e_k and
-        prismatic joints across it both qualify.  Probed: neutral ⊕ δ for
-        :data:`_PLANE_PROBES` (configurations where the two columns are
-        parallel are skipped).
-        """
+        """Task axes of a 3-joint arm (x, y, z) or of a planar 2-joint arm (:meth:`_plane`)."""
         if self.n == 3:
             return np.eye(3)
         if self.n != 2:
@@ -422,16 +425,35 @@ class Robot:
                 f"task dimension m = 3 (position of {self.frame!r}) differs from the number of "
                 f"joints n = {self.n} of {self.name!r}: the paper's controllers need m = n{hint}"
             )
-        normals = []
+        return self._plane()
+
+    def _probes(self):
+        """The configurations neutral ⊕ δ, δ of :data:`_PLANE_PROBES` (repeated to n joints)."""
         for delta in _PLANE_PROBES:
-            q = pin.integrate(self.model, pin.neutral(self.model), np.asarray(delta))
-            J_v = pin.computeFrameJacobian(
-                self.model, self.data, q, self.frame_id, pin.LOCAL_WORLD_ALIGNED
-            )[:3]
-            normal = np.cross(J_v[:, 0], J_v[:, 1])
-            size = np.linalg.norm(normal)
-            if size > 1e-9 * np.linalg.norm(J_v[:, 0]) * np.linalg.norm(J_v[:, 1]):
-                normals.append(normal / size)
+            yield pin.integrate(self.model, pin.neutral(self.model), np.resize(delta, self.n))
+
+    def _plane(self) -> np.ndarray:
+        """The two world axes of the plane the task point moves in.
+
+        The arm is planar here when its task point's velocities J_v q̇ (J_v
+        its translation Jacobian, shape (3, n)) span the same world plane at
+        every configuration probed (:meth:`_probes`; configurations where they
+        span less are skipped): its normal, the left singular vector of J_v
+        beyond its rank 2, is along one world axis e_k, and the axes are the
+        two others, in cyclic order (e_{k+1}, e_{k+2}).  Revolute joints about
+        e_k and prismatic joints across it both qualify.
+        """
+        normals = []
+        for q in self._probes():
+            J_v = pin.computeFrameJacobian(self.model, self.data, q, self.frame_id, _LWA)[:3]
+            U, sigma, _ = np.linalg.svd(J_v)
+            if len(sigma) == 3 and sigma[2] > 1e-9 * sigma[0]:
+                raise ModelError(
+                    f"the task point of {self.name!r} (frame {self.frame!r}) moves in space at "
+                    f"q = {format_vector(q)}, not in a plane: a planar task does not fit it"
+                )
+            if sigma[1] > 1e-9 * sigma[0]:
+                normals.append(U[:, 2])
         if not normals:
             raise ModelError(
                 f"the task point of {self.name!r} (frame {self.frame!r}) moves along one line "
@@ -446,6 +468,19 @@ class Robot:
             )
         return np.eye(3)[[(k + 1) % 3, (k + 2) % 3]]
 
+    def _check_turns_in_plane(self) -> None:
+        """Refuse a planar pose task on an arm whose frame does not turn about n only."""
+        n = self.task.normal
+        for q in self._probes():
+            J6 = pin.computeFrameJacobian(self.model, self.data, q, self.frame_id, _LWA)
+            off = np.abs(J6[3:] - np.outer(n, n @ J6[3:])).max() + np.abs(n @ J6[:3]).max()
+            if off > 1e-9 * max(1.0, np.abs(J6).max()):
+                raise ModelError(
+                    f"a planar pose task needs every joint of {self.name!r} to turn about the "
+                    f"plane's normal {format_vector(n)} or to slide in the plane; at q = "
+                    f"{format_vector(q)} its frame {self.frame!r} turns or moves off it"
+                )
+
     @property
     def axes(self) -> np.ndarray:
         """World axes of the task's position coordinates, shape (m or 3, 3)."""
@@ -453,10 +488,10 @@ class Robot:
 
     def _gravity_vector(self, gravity) -> np.ndarray:
         if gravity is None:
-            planar = self.m == 2 and self.task.kind == "position"
+            planar = len(self.axes) == 2  # a position task in a plane, or a planar pose
             gravity = "in_plane" if planar else np.array([0.0, 0.0, -STANDARD_GRAVITY])
         if isinstance(gravity, str):
-            if self.m != 2 or gravity not in ("in_plane", "normal"):
+            if len(self.axes) != 2 or gravity not in ("in_plane", "normal"):
                 raise ModelError(
                     f"gravity={gravity!r}: 'in_plane' and 'normal' are for planar tasks; "
                     "pass a vector (m/s²) otherwise"
@@ -537,7 +572,7 @@ class Robot:
             np.asarray(model.armature).tobytes(),
             self.task.kind,
             self.task.axes.tobytes(),
-            self.task.reference.tobytes() if self.task.kind == "pose" else b"",
+            getattr(self.task, "reference", np.empty(0)).tobytes(),
             self.rcond_min,
         )
 
@@ -889,14 +924,26 @@ class Robot:
 
         Parameters
         ----------
-        task : {"position", "pose"}
+        task : {"position", "pose", "planar_pose"}
             The task.
         axes : str or array-like, optional
-            Axes of a position task (default: as inferred for a new robot).
+            Axes of a position task or plane of a planar pose task (default: as
+            inferred for a new robot).
         reference : array-like, shape (3, 3), optional
-            R_ref of a pose task (default identity).
+            R_ref of a pose or planar pose task (default identity).
         """
         return self._rebuilt(self.model, self.parameter_error, task, axes, reference)
+
+    def with_reference(self, reference) -> Robot:
+        """This robot with its orientation measured from ``reference`` (R_ref, shape (3, 3)).
+
+        A pose or planar pose task gets the new R_ref on the same frame (and
+        plane); a position task has none, and the robot is returned as it is.
+        """
+        if self.task.kind == "position":
+            return self
+        axes = None if self.task.kind == "pose" else self.axes
+        return self.with_task(self.task.kind, axes=axes, reference=reference)
 
     def _rebuilt(
         self, model: pin.Model, error: ParameterError, task=None, axes=None, reference=None
@@ -904,8 +951,8 @@ class Robot:
         """A robot on ``model`` with this robot's task definition (or the one given)."""
         if task is None:
             task = self.task.kind
-            axes = self.axes if task == "position" else None
-            reference = self.task.reference if task == "pose" else None
+            axes = self.axes if task != "pose" else None
+            reference = getattr(self.task, "reference", None)
         return Robot(
             model,
             self.model.frames[self.frame_id].name,

@@ -5,15 +5,16 @@ configuration (``home``: example-robot-data's ``q0``, the paper's q(0) for
 its arm) from which inverse kinematics starts and about which default
 trajectories are placed:
 
-================ === ========================= ======== =====================================
-robot            n   frame                     task     notes
-================ === ========================= ======== =====================================
-paper            2   ee                        position Table 1 arm (``urdf/planar_2dof.urdf``)
-double_pendulum  2   link2, offset (0, 0, 0.2) position moves in the y–z plane
-finger_edu       3   finger_tip_link           position 3-D position of the fingertip
-ur5, ur10        6   tool0                     pose     position and orientation
-kinova           6   j2s6s200_end_effector     pose     3 continuous joints (nq = 9, nv = 6)
-================ === ========================= ======== =====================================
+================ === ========================= =========== ===================================
+robot            n   frame                     task        notes
+================ === ========================= =========== ===================================
+paper            2   ee                        position    Table 1 arm (``urdf/planar_2dof.urdf``)
+double_pendulum  2   link2, offset (0, 0, 0.2) position    moves in the y–z plane
+finger_edu       3   finger_tip_link           position    3-D position of the fingertip
+planar_3r        3   tool                      planar_pose x, y and angle about z (``urdf/``)
+ur5, ur10        6   tool0                     pose        position and orientation
+kinova           6   j2s6s200_end_effector     pose        3 continuous joints (nq = 9, nv = 6)
+================ === ========================= =========== ===================================
 
 Any other example-robot-data name, or a path to a URDF file, loads with
 an explicit frame.  A redundant arm (more joints than task coordinates,
@@ -66,6 +67,7 @@ _UR_HOME = (0.1, -1.2, 1.4, -1.8, -1.5, 0.3)  # elbow up, wrist clear of its sin
 #: puts joint 3 outside its URDF limits; the ones here are that q0 made regular.
 KNOWN_ROBOTS = {
     "paper": RobotSpec("ee", home=PAPER_Q0),
+    "planar_3r": RobotSpec("tool", "planar_pose", home=(0.0, 1.5, 1.2)),
     "double_pendulum": RobotSpec("link2", offset=(0.0, 0.0, 0.2), home=(0.3, 1.6)),
     "finger_edu": RobotSpec("finger_tip_link", home=(0.0, 0.7, -1.4)),
     "ur5": RobotSpec("tool0", "pose", home=_UR_HOME),
@@ -74,6 +76,10 @@ KNOWN_ROBOTS = {
         "j2s6s200_end_effector", "pose", home=(1.5708, 2.618, 4.7124, 3.1416, 2.618, 0.0)
     ),
 }
+
+
+#: Robots shipped in ``urdf/`` besides the paper's arm, by name: their files.
+SHIPPED = {"paper": "planar_2dof.urdf", "planar_3r": "planar_3r.urdf"}
 
 
 def _example_robot_names() -> list:
@@ -88,7 +94,7 @@ def _example_robot_names() -> list:
 
 def _check_name(name: str) -> None:
     """Refuse a name that is neither ``"paper"``, a URDF file nor example-robot-data's."""
-    if name == "paper":
+    if name in SHIPPED:
         return
     if str(name).endswith(".urdf"):
         checked_urdf(name)
@@ -159,7 +165,7 @@ def load_robot(
     name : str
         ``"paper"``, an example-robot-data name, or a path ending in ``.urdf``.
     frame, task, offset : optional
-        Task frame, ``"position"`` or ``"pose"``, and the task point's offset (m)
+        Task frame, ``"position"``, ``"pose"`` or ``"planar_pose"``, and the task point's offset (m)
         in the frame; default the robot's (module docstring).
     gravity : str, optional
         One of :data:`GRAVITIES`; default the paper's
@@ -179,12 +185,14 @@ def load_robot(
     if gravity is None and name != "paper":
         gravity = "world"
     kwargs = {"offset": spec.offset, "task": spec.task, "gravity": _gravity(gravity)}
-    if spec.task == "pose":
+    if spec.task in ("pose", "planar_pose"):
         kwargs["reference"] = reference
     if name == "paper":
         if kwargs["gravity"] is None:
             kwargs["gravity"] = DEFAULT_GRAVITY
         return Robot.from_urdf(urdf_path(), frame=spec.frame, name="planar_2dof", **kwargs)
+    if name in SHIPPED:
+        return Robot.from_urdf(urdf_path(SHIPPED[name]), frame=spec.frame, name=name, **kwargs)
     if str(name).endswith(".urdf"):
         return Robot.from_urdf(name, frame=spec.frame, **kwargs)
     try:
@@ -227,13 +235,11 @@ def home_configuration(name: str, robot: Robot) -> np.ndarray:
 
 
 def _conditioning(robot: Robot, q) -> float:
-    """σ_min/σ_max of the task Jacobian at q (a pose task: about the orientation at q).
+    """σ_min/σ_max of the task Jacobian at q (an orientation: measured from that at q).
 
     0 where it is below the robot's ``rcond_min`` (a configuration the loop refuses).
     """
-    task = robot.with_task("pose", reference=robot.placement(q).rotation) if (
-        robot.task.kind == "pose") else robot
-    J = task.jacobian(q)
+    J = robot.with_reference(robot.placement(q).rotation).jacobian(q)
     sigma = np.linalg.svd(J, compute_uv=False)
     rcond = sigma[-1] / sigma[0] if sigma[0] > 0 else 0.0
     return float(rcond) if rcond > robot.rcond_min else 0.0

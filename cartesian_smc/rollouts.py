@@ -267,7 +267,7 @@ def _result(run, record, row, dt, desired, status="complete", message=""):
         state_labels=list(controller.state_labels),
         effort_limit=plant.effort_limit.tolist(),
         coordinates=[list(c) for c in plant.task.coordinates],
-        reference=plant.task.reference.tolist() if plant.task.kind == "pose" else [],
+        reference=getattr(plant.task, "reference", np.empty(0)).tolist(),
     )
 
 

@@ -7,6 +7,16 @@ unchanged on every task.
 
 :class:`PositionTask`
     The position of a task point along m world axes (m ≤ 3): x in m.
+:class:`PlanarPoseTask`
+    Position and orientation of a frame of a planar arm, m = 3: x = (p_a, p_b,
+    θ) with p_a, p_b the position along the two axes of the plane (m) and θ
+    the frame's rotation angle about the plane's normal n = a × b (rad),
+    measured from a reference orientation R_ref: θ = bᵀ log₃(R_refᵀ R(q))
+    with b = R_refᵀ n.  An arm whose joints all turn about n (or slide across
+    it) rotates its frames about n only, so θ̇ = nᵀ ω (ω the frame's angular
+    velocity in the world) exactly: J_θ = nᵀ J_ω and J̇_θ = nᵀ J̇_ω from the
+    world-aligned frame Jacobian.  θ shares the rotation vector's range:
+    |θ| beyond :data:`MAX_ROTATION_ANGLE` is refused.
 :class:`PoseTask`
     Position and orientation of a frame, m = 6: x = (p, φ) with p the
     position (m) and φ = log₃(R_refᵀ R(q)) the rotation vector (rad) of the
@@ -42,6 +52,7 @@ from .errors import ModelError, OrientationSingularityError, SingularJacobianErr
 
 __all__ = [
     "PositionTask",
+    "PlanarPoseTask",
     "PoseTask",
     "MAX_ROTATION_ANGLE",
     "check_rotation",
@@ -192,6 +203,92 @@ class PositionTask:
         return self.project(acc.linear)
 
 
+class PlanarPoseTask:
+    """Position in a plane and rotation angle about its normal (m = 3), see the module docstring.
+
+    Parameters
+    ----------
+    model, data : pinocchio.Model, pinocchio.Data
+        The robot's model and its data.
+    frame_id : int
+        The frame whose pose is the task.
+    axes : str or array-like, shape (2, 3)
+        The plane's axes a, b (orthonormal rows); the normal is n = a × b.
+    reference : array-like, shape (3, 3), optional
+        R_ref, the orientation from which θ is measured (default identity).
+    """
+
+    kind = "planar_pose"
+    m = 3
+
+    def __init__(self, model, data, frame_id: int, axes, reference=None):
+        self.model, self.data, self.frame_id = model, data, frame_id
+        self.plane = PositionTask(model, data, frame_id, axes)
+        if self.plane.m != 2:
+            raise ModelError(f"a planar pose task needs the 2 axes of its plane, got {axes!r}")
+        self.axes = self.plane.axes
+        self.normal = np.cross(self.axes[0], self.axes[1])
+        self.reference = check_rotation(np.eye(3) if reference is None else reference, "R_ref")
+        self._reference_t = self.reference.T.copy()
+        self._body_normal = self._reference_t @ self.normal  # b = R_refᵀ n
+
+    @property
+    def axis_names(self) -> str:
+        """The plane's axes as letters when they are world axes (e.g. ``"xy"``)."""
+        return self.plane.axis_names
+
+    @property
+    def coordinates(self) -> list:
+        """(name, unit) of each task coordinate."""
+        k = int(np.argmax(np.abs(self.normal)))
+        about = _AXIS_NAMES[k] if np.isclose(abs(self.normal[k]), 1.0) else "n"
+        return [*self.plane.coordinates, (f"θ{about}", "rad")]
+
+    def describe(self) -> str:
+        return f"planar pose in {self.axis_names} (position and angle about the normal)"
+
+    def angle(self, R) -> float:
+        """θ = bᵀ log₃(R_refᵀ R) (rad), refused near the rotation vector's singularity."""
+        phi = pin.log3(self._reference_t @ R)
+        size = math.sqrt(phi.dot(phi))
+        if size > MAX_ROTATION_ANGLE:
+            raise OrientationSingularityError(size, MAX_ROTATION_ANGLE)
+        return float(self._body_normal @ phi)
+
+    def _rows(self, J6):
+        """The task rows (3, n) of a world-aligned 6×n frame Jacobian (or its derivative)."""
+        return np.vstack((self.plane.project(J6[:3]), self.normal @ J6[3:]))
+
+    def jacobian(self, q):
+        """J_a(q), shape (3, n): position rows (m/rad), angle row (rad/rad)."""
+        return self._rows(pin.computeFrameJacobian(self.model, self.data, q, self.frame_id, _LWA))
+
+    def point(self):
+        """x = (p_a, p_b, θ) after a kinematics pass."""
+        M = pin.updateFramePlacement(self.model, self.data, self.frame_id)
+        return np.append(self.plane.project(M.translation), self.angle(M.rotation))
+
+    def position_jacobian(self, q):
+        """(x, J_a) from one kinematics pass."""
+        J = self.jacobian(q)
+        return self.point(), J
+
+    def kinematics(self, q, v):
+        """(J_a, J̇_a) from one kinematics pass with velocities."""
+        model, data, fid = self.model, self.data, self.frame_id
+        pin.computeJointJacobiansTimeVariation(model, data, q, v)
+        pin.updateFramePlacement(model, data, fid)
+        J6 = pin.getFrameJacobian(model, data, fid, _LWA)
+        dJ6 = pin.getFrameJacobianTimeVariation(model, data, fid, _LWA)
+        return self._rows(J6), self._rows(dJ6)
+
+    def drift(self, q, v):
+        """J̇_a q̇, computed apart from :meth:`kinematics`: the acceleration at q̈ = 0."""
+        pin.forwardKinematics(self.model, self.data, q, v, np.zeros(self.model.nv))
+        acc = pin.getFrameClassicalAcceleration(self.model, self.data, self.frame_id, _LWA)
+        return np.append(self.plane.project(acc.linear), self.normal @ acc.angular)
+
+
 class PoseTask:
     """Position and orientation of a frame (m = 6), see the module docstring.
 
@@ -291,15 +388,15 @@ class TaskRows:
 
     Position tasks along common axes: the Pinocchio calls row by row, the
     projection once for the batch.  Pose tasks: the Pinocchio calls (frame
-    Jacobian, placement, log₃, Jlog₃) row by row, the products once.  Mixed
-    rows: each task's own methods.  A row whose task cannot be evaluated (an
+    Jacobian, placement, log₃, Jlog₃) row by row, the products once.  Planar
+    pose tasks and mixed rows: each task's own methods.  A row whose task cannot be evaluated (an
     orientation too close to the rotation vector's singularity) is reported in
     ``failures`` ``{row: exception}`` and its values are NaN.  Each row's numbers
     are those of its task's own :meth:`position_jacobian` and :meth:`jacobian`.
 
     Parameters
     ----------
-    tasks : list of PositionTask or PoseTask
+    tasks : list of PositionTask, PlanarPoseTask or PoseTask
         One per row, of one task dimension m on robots of one nv.
     """
 

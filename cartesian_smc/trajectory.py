@@ -30,6 +30,7 @@ __all__ = [
     "Slerp",
     "AxisRotation",
     "PoseTrajectory",
+    "PlanarPoseTrajectory",
     "minimum_jerk",
     "plane_basis",
     "check_workspace",
@@ -353,6 +354,67 @@ class PoseTrajectory:
                 self.reference.tobytes())
 
 
+class PlanarPoseTrajectory:
+    """A planar pose trajectory in a planar pose task's coordinates: x_d = (p_d, θ_d), m = 3.
+
+    θ_d = bᵀ log₃(R_refᵀ R_d) with b = R_refᵀ n, the angle of the desired
+    orientation about the plane's normal n
+    (:class:`~cartesian_smc.tasks.PlanarPoseTask`); the law turns about n only,
+    so with ω the desired angular velocity in the frame's axes, θ̇_d = bᵀ ω
+    and θ̈_d = bᵀ ω̇.
+
+    Parameters
+    ----------
+    position : callable
+        A position trajectory in the plane (m = 2: :class:`Circle`, ...).
+    orientation : callable
+        An orientation law that turns about the normal (:class:`ConstantOrientation`,
+        :class:`Slerp` or :class:`AxisRotation` about b).
+    normal : array-like, shape (3,)
+        The plane's normal n in the world (the task's ``normal``).
+    reference : array-like, shape (3, 3), optional
+        R_ref; default the desired orientation at t = 0.
+
+    Raises
+    ------
+    ValueError
+        The position is not 2-D, or the law turns about another axis (checked
+        at 41 times over its first 20 s).
+    """
+
+    m = 3
+
+    def __init__(self, position, orientation, normal, reference=None):
+        self.position, self.orientation = position, orientation
+        if getattr(position, "m", 2) != 2:
+            raise ValueError("a planar pose trajectory needs a position trajectory in the plane")
+        self.reference = check_rotation(
+            orientation(0.0)[0] if reference is None else reference, "R_ref"
+        )
+        self._reference_t = self.reference.T.copy()
+        self.normal = np.array(normal, dtype=float)
+        self._b = self._reference_t @ self.normal
+        for t in np.linspace(0.0, 20.0, 41):
+            R, w, w_dot = orientation(t)
+            phi = pin.log3(self._reference_t @ R)
+            if max(np.abs(v - (self._b @ v) * self._b).max() for v in (phi, w, w_dot)) > 1e-9:
+                raise ValueError(
+                    "a planar pose's orientation law must turn about the plane's normal "
+                    f"{self.normal.tolist()} only; at t = {t:.3g} s it turns about another axis"
+                )
+
+    def __call__(self, t: float):
+        p, dp, ddp = self.position(t)
+        R, w, w_dot = self.orientation(t)
+        theta = self._b @ pin.log3(self._reference_t @ R)
+        return np.append(p, theta), np.append(dp, self._b @ w), np.append(ddp, self._b @ w_dot)
+
+    def batch_key(self):
+        """Equal keys, equal values (:func:`cartesian_smc.batching.key`)."""
+        return ("PlanarPoseTrajectory", key(self.position), key(self.orientation),
+                self.normal.tobytes(), self.reference.tobytes())
+
+
 #: The paper's circle (radius 0.1 m about (0.55, 0) m), one revolution in 3 s.
 PAPER_CIRCLE = Circle()
 
@@ -504,13 +566,13 @@ def _check_workspace(robot, trajectory, duration, q, samples, tol, max_iter):
         factor_checked(robot.jacobian(q), q, robot.rcond_min)
     except SingularJacobianError as exc:
         raise WorkspaceError(f"the initial configuration is singular: {exc}") from exc
-    pose = robot.task.kind == "pose"
+    angles = {"pose": slice(3, 6), "planar_pose": slice(2, 3)}.get(robot.task.kind)
     for t in np.linspace(0.0, duration, samples):
         x_d = trajectory(t)[0]
-        if pose and np.linalg.norm(x_d[3:]) > MAX_ROTATION_ANGLE:
+        if angles is not None and np.linalg.norm(x_d[angles]) > MAX_ROTATION_ANGLE:
             raise WorkspaceError(
                 f"the desired orientation at t = {t:.4g} s is "
-                f"{np.degrees(np.linalg.norm(x_d[3:])):.1f}° from the task's reference R_ref, "
+                f"{np.degrees(np.linalg.norm(x_d[angles])):.1f}° from the task's reference R_ref, "
                 f"beyond {np.degrees(MAX_ROTATION_ANGLE):.0f}°: it reaches the rotation "
                 "vector's singularity (180°); give an orientation law that turns less"
             )

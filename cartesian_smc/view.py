@@ -308,6 +308,7 @@ class ResultView:
         self.result, self.robot, self.ghost, self.fps = result, robot, ghost, float(fps)
         self._visual = robot.visual_model()
         self._pose = robot.task.kind == "pose"
+        self._oriented = robot.task.kind in ("pose", "planar_pose")  # frames drawn as triads
         p0 = robot.world_position(result.q[0])
         # World point of task coordinates x: the task plane through the task point at q(0).
         axes = robot.axes
@@ -330,7 +331,8 @@ class ResultView:
         x = np.asarray(x)
         if self._pose:
             return x[:, :3].copy()
-        return self._base + x @ self.robot.axes
+        axes = self.robot.axes  # a planar pose's angle, the last coordinate, is not a point
+        return self._base + x[:, : len(axes)] @ axes
 
     def camera(self) -> np.ndarray:
         """Camera position (m) from the centre of the desired path, in world axes.
@@ -389,7 +391,7 @@ class ResultView:
             vis["/Grid"].set_property("visible", False)
         c = self.camera()  # meshcat's camera frame is y-up: world (x, y, z) is (x, z, −y)
         vis["/Cameras/default/rotated/<object>"].set_property("position", [c[0], c[2], -c[1]])
-        if self._pose:
+        if self._oriented:
             vis[f"{ROOT}/desired_frame"].set_object(mg.triad(_TRIAD_SCALE))
             vis[f"{ROOT}/actual_frame"].set_object(mg.triad(0.6 * _TRIAD_SCALE))
         vis["/Axes"].set_property("visible", False)
@@ -415,18 +417,25 @@ class ResultView:
         return self._world(self.result.x_d[self._samples(self.result)])
 
     def _frames(self):
-        """Pose tasks: the desired and actual frame poses (4×4) at each frame, else None."""
-        if not self._pose:
+        """Pose and planar pose tasks: the desired and actual frame poses (4×4) at each
+        frame, else None."""
+        if not self._oriented:
             return None
         import pinocchio as pin
 
         idx = self._samples(self.result)
         reference = np.array(self.result.reference) if self.result.reference else np.eye(3)
+        x_d = self.result.x_d[idx]
+        if self._pose:
+            points, rotations = x_d[:, :3], x_d[:, 3:]
+        else:  # θ_d about the normal, in R_ref's axes b = R_refᵀ n
+            normal = np.cross(self.robot.axes[0], self.robot.axes[1])
+            points, rotations = self._world(x_d), x_d[:, 2:] * (reference.T @ normal)
         desired, actual = [], []
-        for k in idx:
+        for k, p, phi in zip(idx, points, rotations, strict=True):
             T = np.eye(4)
-            T[:3, :3] = reference @ pin.exp3(self.result.x_d[k, 3:])
-            T[:3, 3] = self.result.x_d[k, :3]
+            T[:3, :3] = reference @ pin.exp3(phi)
+            T[:3, 3] = p
             desired.append(T)
             actual.append(self.robot.placement(self.result.q[k]).homogeneous)
         return desired, actual

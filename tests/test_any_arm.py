@@ -44,6 +44,8 @@ CLOSED_LOOPS = [
     ("ur10", "case2", 0.95, 0.000469, 0.000158),
     ("kinova", "case1", 0.0, 0.041, 0.011),
     ("kinova", "case2", 0.95, 0.0354, 0.0144),
+    ("planar_3r", "case1", 0.0, 0.080, 0.0507),  # planar pose: x, y and the angle about z
+    ("planar_3r", "case2", 0.95, 0.00673, 0.00426),
 ]
 
 
@@ -55,7 +57,8 @@ def test_the_paper_controllers_track_on_other_arms(robot, controller, error, mm,
     assert _rms_mm(r) < 3 * mm
     if deg is not None:
         assert _orientation_deg(r) < 3 * deg
-        assert [c for c, _ in r.coordinates][3:] == ["θx", "θy", "θz"]
+        angles = ["θz"] if robot == "planar_3r" else ["θx", "θy", "θz"]
+        assert [c for c, unit in r.coordinates if unit == "rad"] == angles
 
 
 def test_a_pose_trajectory_with_a_moving_orientation_is_tracked():
@@ -312,3 +315,53 @@ def test_an_example_robot_data_urdf_loaded_by_its_path_finds_its_package_meshes(
     by_path = Robot.from_urdf(load_robot("ur5").source, frame="tool0", task="pose")
     meshes = [g.meshPath for g in by_path.visual_model().geometryObjects]
     assert len(meshes) >= 6 and all(Path(m).is_file() for m in meshes)
+
+
+def test_a_planar_pose_angle_is_the_sum_of_the_joint_angles_from_the_reference():
+    arm = load_robot("planar_3r")
+    q0 = np.array([0.2, 1.1, -0.4])
+    arm = arm.with_reference(arm.placement(q0).rotation)
+    for q in (q0, np.array([0.5, 0.9, 0.3]), np.array([-0.4, 1.6, -1.0])):
+        x = arm.position(q)
+        np.testing.assert_allclose(x[2], q.sum() - q0.sum(), atol=1e-14)
+        np.testing.assert_allclose(x[:2], arm.placement(q).translation[:2], atol=1e-15)
+
+
+@pytest.mark.parametrize("robot, match", [
+    ("ur5", "planar pose task .* needs a 3-joint arm; 'ur5' has n = 6"),
+    ("finger_edu", "moves in space .* not in a plane"),
+])
+def test_a_planar_pose_on_an_arm_that_is_not_planar_is_refused(robot, match):
+    with pytest.raises(ModelError, match=match):
+        load_robot(robot, task="planar_pose")
+
+
+def test_a_planar_pose_refuses_an_arm_whose_frame_turns_off_the_normal(tmp_path):
+    # joints 1-2 about z move the tip in x-y; joint 3 about x, at the tip, turns the frame off z
+    path = _two_joint_urdf(tmp_path, ("revolute", "0 0 1"), ("revolute", "0 0 1"))
+    text = Path(path).read_text().replace(
+        '<joint name="j3" type="fixed"><parent link="l2"/><child link="tip"/>',
+        '<joint name="j3" type="revolute"><parent link="l2"/><child link="tip"/>'
+        '<axis xyz="1 0 0"/><limit lower="-3" upper="3" effort="10" velocity="5"/>')
+    text = text.replace('<link name="tip"/>', '<link name="tip"><inertial><mass value="0.1"/>'
+                        '<inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/>'
+                        "</inertial></link>")
+    Path(path).write_text(text)
+    with pytest.raises(ModelError, match="needs every joint .* to turn about the plane's normal"):
+        Robot.from_urdf(path, frame="tip", task="planar_pose")
+
+
+def test_a_planar_pose_orientation_law_must_turn_about_the_normal():
+    tilted = {"kind": "circle", "orientation": {"kind": "axis", "axis": [1.0, 0.0, 0.0]}}
+    with pytest.raises(ValueError, match="must turn about the plane's normal"):
+        build(Scenario("case2", robot="planar_3r", trajectory=tilted))
+
+
+def test_a_planar_pose_run_draws_its_desired_and_actual_frames(tmp_path):
+    swing = {"kind": "circle", "orientation": {"kind": "axis", "amplitude": 0.4}}
+    result = run(Scenario("case2", robot="planar_3r", trajectory=swing, duration=0.5))
+    assert result.status == "complete" and np.ptp(result.x_d[:, 2]) > 0.3  # it swings
+    commands = scene_commands(ResultView(result).html())
+    drawn = {c["path"] for c in commands if c["type"] == "set_object"}
+    assert {"/meshcat/cartesian_smc/desired_frame", "/meshcat/cartesian_smc/actual_frame"} <= drawn
+    assert "/meshcat/cartesian_smc/arm/visuals/link3_0" in drawn

@@ -4,7 +4,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from cartesian_smc import Robot, paper_arm
+from cartesian_smc import Robot, paper_arm, urdf_path
 from cartesian_smc.errors import ModelError, OrientationSingularityError
 
 ROBOTS = {
@@ -16,6 +16,8 @@ ROBOTS = {
     "ur5": lambda: Robot.from_example_robot_data("ur5", "tool0", task="pose"),
     "kinova": lambda: Robot.from_example_robot_data("kinova", "j2s6s200_end_effector",
                                                     task="pose"),
+    "planar_3r": lambda: Robot.from_urdf(urdf_path("planar_3r.urdf"), frame="tool",
+                                         task="planar_pose"),
 }
 
 
@@ -43,7 +45,10 @@ def test_task_jacobian_and_its_derivative_match_finite_differences(name):
         q = robot.integrate(pin.neutral(robot.model), rng.uniform(-0.8, 0.8, robot.n))
         if robot.task.kind == "pose":  # measure orientation about one near that at q
             near = robot.placement(q).rotation @ pin.exp3(rng.normal(0, 0.5, 3))
-            robot = robot.with_task("pose", reference=near)
+            robot = robot.with_reference(near)
+        if robot.task.kind == "planar_pose":  # the same, turned about the normal (z) only
+            near = robot.placement(q).rotation @ pin.exp3(np.array([0.0, 0.0, rng.normal(0, 0.5)]))
+            robot = robot.with_reference(near)
         v, a = rng.normal(0, 1.0, robot.n), rng.normal(0, 1.0, robot.n)
         J, J_dot = robot.jacobian(q), robot.jacobian_dot(q, v)
         xdot, xddot = _derivatives(robot, q, v, a)
@@ -51,7 +56,7 @@ def test_task_jacobian_and_its_derivative_match_finite_differences(name):
         worst_a = max(worst_a, np.abs(J @ a + J_dot @ v - xddot).max() / (1 + np.abs(xddot).max()))
         # J̇ q̇ from the kinematics pass and from the frame accelerations agree to rounding
         np.testing.assert_allclose(J_dot @ v, robot.jacobian_dot_v(q, v), rtol=1e-10, atol=1e-11)
-    # measured over the five robots: ≤ 3.5e-13 (velocity) and ≤ 2.0e-9 (acceleration: the
+    # measured over the six robots: ≤ 3.5e-13 (velocity) and ≤ 2.0e-9 (acceleration: the
     # rounding of a second difference at h = 1e-3, eps / h² ≈ 1e-10, extrapolated)
     assert worst_v < 1e-11 and worst_a < 2e-8
 
