@@ -365,3 +365,15 @@ def test_a_planar_pose_run_draws_its_desired_and_actual_frames(tmp_path):
     drawn = {c["path"] for c in commands if c["type"] == "set_object"}
     assert {"/meshcat/cartesian_smc/desired_frame", "/meshcat/cartesian_smc/actual_frame"} <= drawn
     assert "/meshcat/cartesian_smc/arm/visuals/link3_0" in drawn
+
+
+def test_planar_pose_runs_batched_equal_the_runs_alone():
+    from cartesian_smc.experiments import run_batch
+
+    base = Scenario("case2", robot="planar_3r", duration=0.3)
+    scenarios = [base, base.replace(gains={"alpha": 20.0}), base.replace(noise_q=1e-4),
+                 Scenario("tbg", robot="planar_3r", duration=0.3)]
+    for alone, batched in zip(map(run, scenarios), run_batch(scenarios), strict=True):
+        assert batched.status == alone.status == "complete"
+        np.testing.assert_array_equal(batched.x, alone.x)
+        np.testing.assert_array_equal(batched.u, alone.u)
