@@ -370,9 +370,9 @@ def test_a_planar_pose_run_draws_its_desired_and_actual_frames(tmp_path):
 def test_planar_pose_runs_batched_equal_the_runs_alone():
     from cartesian_smc.experiments import run_batch
 
-    base = Scenario("case2", robot="planar_3r", duration=0.3)
+    base = Scenario("case2", robot="planar_3r", duration=0.5)
     scenarios = [base, base.replace(gains={"alpha": 20.0}), base.replace(noise_q=1e-4),
-                 Scenario("tbg", robot="planar_3r", duration=0.3)]
+                 Scenario("tbg", robot="planar_3r", duration=0.5)]
     for alone, batched in zip(map(run, scenarios), run_batch(scenarios), strict=True):
         assert batched.status == alone.status == "complete"
         np.testing.assert_array_equal(batched.x, alone.x)
