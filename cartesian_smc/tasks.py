@@ -123,6 +123,20 @@ def parse_axes(axes) -> np.ndarray:
     return A
 
 
+def _world_kinematics(model, data, frame_id: int, q, v):
+    """(J6, J̇6): the frame's world-aligned 6×n Jacobian and its time variation at (q, v)."""
+    pin.computeJointJacobiansTimeVariation(model, data, q, v)
+    pin.updateFramePlacement(model, data, frame_id)
+    return (pin.getFrameJacobian(model, data, frame_id, _LWA),
+            pin.getFrameJacobianTimeVariation(model, data, frame_id, _LWA))
+
+
+def _world_acceleration(model, data, frame_id: int, q, v):
+    """The frame's classical acceleration (world-aligned) at q̈ = 0: J̇6 q̇ as a Motion."""
+    pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
+    return pin.getFrameClassicalAcceleration(model, data, frame_id, _LWA)
+
+
 class PositionTask:
     """The position of a task point along ``axes`` (rows of world unit vectors).
 
@@ -189,18 +203,12 @@ class PositionTask:
 
     def kinematics(self, q, v):
         """(J, J̇) from one kinematics pass with velocities."""
-        model, data, fid = self.model, self.data, self.frame_id
-        pin.computeJointJacobiansTimeVariation(model, data, q, v)
-        pin.updateFramePlacement(model, data, fid)
-        J6 = pin.getFrameJacobian(model, data, fid, _LWA)
-        dJ6 = pin.getFrameJacobianTimeVariation(model, data, fid, _LWA)
+        J6, dJ6 = _world_kinematics(self.model, self.data, self.frame_id, q, v)
         return self.project(J6[:3]), self.project(dJ6[:3])
 
     def drift(self, q, v):
         """J̇ q̇, computed apart from :meth:`kinematics`: the acceleration at q̈ = 0."""
-        pin.forwardKinematics(self.model, self.data, q, v, np.zeros(self.model.nv))
-        acc = pin.getFrameClassicalAcceleration(self.model, self.data, self.frame_id, _LWA)
-        return self.project(acc.linear)
+        return self.project(_world_acceleration(self.model, self.data, self.frame_id, q, v).linear)
 
 
 class PlanarPoseTask:
@@ -275,17 +283,12 @@ class PlanarPoseTask:
 
     def kinematics(self, q, v):
         """(J_a, J̇_a) from one kinematics pass with velocities."""
-        model, data, fid = self.model, self.data, self.frame_id
-        pin.computeJointJacobiansTimeVariation(model, data, q, v)
-        pin.updateFramePlacement(model, data, fid)
-        J6 = pin.getFrameJacobian(model, data, fid, _LWA)
-        dJ6 = pin.getFrameJacobianTimeVariation(model, data, fid, _LWA)
+        J6, dJ6 = _world_kinematics(self.model, self.data, self.frame_id, q, v)
         return self._rows(J6), self._rows(dJ6)
 
     def drift(self, q, v):
         """J̇_a q̇, computed apart from :meth:`kinematics`: the acceleration at q̈ = 0."""
-        pin.forwardKinematics(self.model, self.data, q, v, np.zeros(self.model.nv))
-        acc = pin.getFrameClassicalAcceleration(self.model, self.data, self.frame_id, _LWA)
+        acc = _world_acceleration(self.model, self.data, self.frame_id, q, v)
         return np.append(self.plane.project(acc.linear), self.normal @ acc.angular)
 
 
@@ -486,10 +489,7 @@ class TaskRows:
             return J, J_dot, failures
         J6, dJ6 = np.empty((2, len(Q), 6, self._n))
         for b, (model, data, fid) in enumerate(self._calls):
-            pin.computeJointJacobiansTimeVariation(model, data, Q[b], V[b])
-            pin.updateFramePlacement(model, data, fid)
-            J6[b] = pin.getFrameJacobian(model, data, fid, _LWA)
-            dJ6[b] = pin.getFrameJacobianTimeVariation(model, data, fid, _LWA)
+            J6[b], dJ6[b] = _world_kinematics(model, data, fid, Q[b], V[b])
         return along_axes(self.tasks[0], J6[:, :3]), along_axes(self.tasks[0], dJ6[:, :3]), {}
 
 
