@@ -427,26 +427,27 @@ class Robot:
             )
         return self._plane()
 
-    def _probes(self):
-        """The configurations neutral ⊕ δ, δ of :data:`_PLANE_PROBES` (repeated to n joints)."""
+    def _probe_jacobians(self):
+        """(q, J6) at neutral ⊕ δ for δ of :data:`_PLANE_PROBES` (repeated to n joints):
+        the task frame's world-aligned 6×n Jacobian at each probe configuration."""
         for delta in _PLANE_PROBES:
-            yield pin.integrate(self.model, pin.neutral(self.model), np.resize(delta, self.n))
+            q = pin.integrate(self.model, pin.neutral(self.model), np.resize(delta, self.n))
+            yield q, pin.computeFrameJacobian(self.model, self.data, q, self.frame_id, _LWA)
 
     def _plane(self) -> np.ndarray:
         """The two world axes of the plane the task point moves in.
 
         The arm is planar here when its task point's velocities J_v q̇ (J_v
         its translation Jacobian, shape (3, n)) span the same world plane at
-        every configuration probed (:meth:`_probes`; configurations where they
+        every configuration probed (:meth:`_probe_jacobians`; configurations where they
         span less are skipped): its normal, the left singular vector of J_v
         beyond its rank 2, is along one world axis e_k, and the axes are the
         two others, in cyclic order (e_{k+1}, e_{k+2}).  Revolute joints about
         e_k and prismatic joints across it both qualify.
         """
         normals = []
-        for q in self._probes():
-            J_v = pin.computeFrameJacobian(self.model, self.data, q, self.frame_id, _LWA)[:3]
-            U, sigma, _ = np.linalg.svd(J_v)
+        for q, J6 in self._probe_jacobians():
+            U, sigma, _ = np.linalg.svd(J6[:3])
             if len(sigma) == 3 and sigma[2] > 1e-9 * sigma[0]:
                 raise ModelError(
                     f"the task point of {self.name!r} (frame {self.frame!r}) moves in space at "
@@ -471,8 +472,7 @@ class Robot:
     def _check_turns_in_plane(self) -> None:
         """Refuse a planar pose task on an arm whose frame does not turn about n only."""
         n = self.task.normal
-        for q in self._probes():
-            J6 = pin.computeFrameJacobian(self.model, self.data, q, self.frame_id, _LWA)
+        for q, J6 in self._probe_jacobians():
             off = np.abs(J6[3:] - np.outer(n, n @ J6[3:])).max() + np.abs(n @ J6[:3]).max()
             if off > 1e-9 * max(1.0, np.abs(J6).max()):
                 raise ModelError(
@@ -599,6 +599,25 @@ class Robot:
             raise ValueError(f"{label} must be finite, got {a.tolist()}")
         return a
 
+    def _limited(self):
+        """(joint name, index in q, lower, upper) of each 1-coordinate joint with limits.
+
+        Continuous joints, and joints whose URDF gives none (lower = upper), are left out.
+        """
+        low, high = self.model.lowerPositionLimit, self.model.upperPositionLimit
+        for j in range(1, self.model.njoints):
+            joint = self.model.joints[j]
+            i = joint.idx_q
+            if joint.nq == 1 and low[i] < high[i]:
+                yield self.model.names[j], i, low[i], high[i]
+
+    def clip_to_limits(self, q) -> np.ndarray:
+        """A copy of q with each joint that has limits moved into them (see :meth:`_limited`)."""
+        q = np.array(q, dtype=float)
+        for _, i, low, high in self._limited():
+            q[i] = min(max(q[i], low), high)
+        return q
+
     def check_limits(self, q, label: str = "q") -> None:
         """Refuse a configuration outside the URDF's joint position limits.
 
@@ -611,16 +630,11 @@ class Robot:
             Naming the first joint outside its limits, its value and the limits (rad).
         """
         q = np.asarray(q, dtype=float)
-        low, high = self.model.lowerPositionLimit, self.model.upperPositionLimit
-        for j in range(1, self.model.njoints):
-            joint = self.model.joints[j]
-            i = joint.idx_q
-            if joint.nq != 1 or not low[i] < high[i]:
-                continue
-            if not low[i] <= q[i] <= high[i]:
+        for name, i, low, high in self._limited():
+            if not low <= q[i] <= high:
                 raise ValueError(
                     f"{label}[{i}] = {q[i]:.6g} rad is outside the limits of joint "
-                    f"{self.model.names[j]!r}, [{low[i]:.6g}, {high[i]:.6g}] rad (URDF)"
+                    f"{name!r}, [{low:.6g}, {high:.6g}] rad (URDF)"
                 )
 
     def configuration(self, angles) -> np.ndarray:
@@ -942,17 +956,21 @@ class Robot:
         """
         if self.task.kind == "position":
             return self
-        axes = None if self.task.kind == "pose" else self.axes
-        return self.with_task(self.task.kind, axes=axes, reference=reference)
+        return self._rebuilt(self.model, self.parameter_error, reference=reference)
 
     def _rebuilt(
         self, model: pin.Model, error: ParameterError, task=None, axes=None, reference=None
     ) -> Robot:
-        """A robot on ``model`` with this robot's task definition (or the one given)."""
+        """A robot on ``model`` with this robot's task definition (or the one given).
+
+        With ``task`` None the task keeps its kind, axes and R_ref (unless
+        ``reference`` is given).
+        """
         if task is None:
             task = self.task.kind
             axes = self.axes if task != "pose" else None
-            reference = getattr(self.task, "reference", None)
+            if reference is None:
+                reference = getattr(self.task, "reference", None)
         return Robot(
             model,
             self.model.frames[self.frame_id].name,

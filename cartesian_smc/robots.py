@@ -230,7 +230,7 @@ def home_configuration(name: str, robot: Robot) -> np.ndarray:
         q0 = getattr(example_robot_data.load(name), "q0", None)
     if q0 is not None and len(q0) == robot.nq and _conditioning(robot, np.array(q0)) > 0:
         return np.array(q0, dtype=float)
-    trials = [_clipped(robot, robot.configuration(np.full(robot.n, d))) for d in HOME_TRIALS]
+    trials = [robot.clip_to_limits(robot.configuration(np.full(robot.n, d))) for d in HOME_TRIALS]
     return max(trials, key=lambda q: _conditioning(robot, q))  # the first of equals
 
 
@@ -243,15 +243,3 @@ def _conditioning(robot: Robot, q) -> float:
     sigma = np.linalg.svd(J, compute_uv=False)
     rcond = sigma[-1] / sigma[0] if sigma[0] > 0 else 0.0
     return float(rcond) if rcond > robot.rcond_min else 0.0
-
-
-def _clipped(robot: Robot, q) -> np.ndarray:
-    """q with each joint of one coordinate moved into its URDF position limits (if any)."""
-    q = q.copy()
-    low, high = robot.model.lowerPositionLimit, robot.model.upperPositionLimit
-    for j in range(1, robot.model.njoints):
-        joint = robot.model.joints[j]
-        i = joint.idx_q
-        if joint.nq == 1 and low[i] < high[i]:
-            q[i] = min(max(q[i], low[i]), high[i])
-    return q

@@ -123,6 +123,15 @@ def parse_axes(axes) -> np.ndarray:
     return A
 
 
+def _rotation_vector(R_e) -> np.ndarray:
+    """log₃(R_e) (rad), refused beyond :data:`MAX_ROTATION_ANGLE` (the singularity at π)."""
+    phi = pin.log3(R_e)
+    angle = math.sqrt(phi.dot(phi))
+    if angle > MAX_ROTATION_ANGLE:
+        raise OrientationSingularityError(angle, MAX_ROTATION_ANGLE)
+    return phi
+
+
 def _world_kinematics(model, data, frame_id: int, q, v):
     """(J6, J̇6): the frame's world-aligned 6×n Jacobian and its time variation at (q, v)."""
     pin.computeJointJacobiansTimeVariation(model, data, q, v)
@@ -257,11 +266,7 @@ class PlanarPoseTask:
 
     def angle(self, R) -> float:
         """θ = bᵀ log₃(R_refᵀ R) (rad), refused near the rotation vector's singularity."""
-        phi = pin.log3(self._reference_t @ R)
-        size = math.sqrt(phi.dot(phi))
-        if size > MAX_ROTATION_ANGLE:
-            raise OrientationSingularityError(size, MAX_ROTATION_ANGLE)
-        return float(self._body_normal @ phi)
+        return float(self._body_normal @ _rotation_vector(self._reference_t @ R))
 
     def _rows(self, J6):
         """The task rows (3, n) of a world-aligned 6×n frame Jacobian (or its derivative)."""
@@ -326,11 +331,7 @@ class PoseTask:
     def relative(self, R):
         """(φ, R_e): the rotation vector of R_e = R_refᵀ R, refused near angle π."""
         R_e = self._reference_t @ R
-        phi = pin.log3(R_e)
-        angle = math.sqrt(phi.dot(phi))
-        if angle > MAX_ROTATION_ANGLE:
-            raise OrientationSingularityError(angle, MAX_ROTATION_ANGLE)
-        return phi, R_e
+        return _rotation_vector(R_e), R_e
 
     def jacobian(self, q):
         """J_a(q), shape (6, n): position rows (m/rad), orientation rows (rad/rad)."""

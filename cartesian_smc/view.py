@@ -429,8 +429,8 @@ class ResultView:
         if self._pose:
             points, rotations = x_d[:, :3], x_d[:, 3:]
         else:  # θ_d about the normal, in R_ref's axes b = R_refᵀ n
-            normal = np.cross(self.robot.axes[0], self.robot.axes[1])
-            points, rotations = self._world(x_d), x_d[:, 2:] * (reference.T @ normal)
+            points = self._world(x_d)
+            rotations = x_d[:, 2:] * (reference.T @ self.robot.task.normal)
         desired, actual = [], []
         for k, p, phi in zip(idx, points, rotations, strict=True):
             T = np.eye(4)
