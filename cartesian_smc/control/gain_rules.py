@@ -15,6 +15,7 @@ __all__ = [
     "BASELINE_BANDWIDTH",
     "baseline_gains",
     "VELOCITY_BANDWIDTH",
+    "CASE1_BANDWIDTH",
     "default_gains",
 ]
 
@@ -36,21 +37,24 @@ PAPER_GAINS = {
 BASELINE_BANDWIDTH = 30.0
 
 
-def baseline_gains(controller: str, estimate, q, case2_K_d) -> dict:
+def baseline_gains(controller: str, estimate, q, case2_K_d=None) -> dict:
     """The gains of a baseline, by one rule: Case 2's bandwidth, critically damped.
 
     Every baseline gets the closed-loop bandwidth ω = :data:`BASELINE_BANDWIDTH`
     (30 rad/s, Table 2's α for Case 2) with critical damping, a gain that turns an
     error into a force or torque being scaled by the *estimated* inertia it acts
     on at q(0): Λ̂ = (Ĵ Ĥ⁻¹ Ĵᵀ)⁻¹ for task forces, Ĥ for joint torques.  Gains that
-    only damp the sliding variable take Case 2's K_d.  None was tuned per run.
+    only damp the sliding variable take ``case2_K_d`` (N·m·s/rad, shape (n,)):
+    Table 2's Case 2 K_d on the paper's arm; by default ω diag Ĥ, per joint
+    like the other joint gains here (a diagonal: these laws take no full matrix).
+    None was tuned per run.
 
     ========== ==================================================================
     osc        K_p = ω², K_v = 2ω (task accelerations)
     jt_pd      K_p = ω² diag Λ̂, K_v = 2ω diag Λ̂
-    smc_bl     λ = ω, K_D = Case 2's K_d, β = 1 (model term wrong by up to 100%),
+    smc_bl     λ = ω, K_D = ``case2_K_d``, β = 1 (model term wrong by up to 100%),
                η = 0.1 N·m, Φ = 0.05 rad/s
-    adaptive_  α = ω, K = Case 2's K_d, K_p = ω² diag Λ̂, K_v = 2ω diag Λ̂,
+    adaptive_  α = ω, K = ``case2_K_d``, K_p = ω² diag Λ̂, K_v = 2ω diag Λ̂,
     jacobian   L_d = 0.01 (Table 2's Γ), L_k = 1e-3 1/(N·m·s) (0.01 diverges within 0.01 s)
     joint_pd   K_p = ω² diag Ĥ, K_d = 2ω diag Ĥ, k_ik = 100 1/s
     ========== ==================================================================
@@ -60,6 +64,8 @@ def baseline_gains(controller: str, estimate, q, case2_K_d) -> dict:
     if controller == "osc":
         return {"K_p": (w * w,) * m, "K_v": (2 * w,) * m}
     H = estimate.inertia(q)
+    if case2_K_d is None:
+        case2_K_d = w * np.diag(H)
     if controller == "joint_pd":
         h = np.diag(H)
         return {"K_p": tuple(w * w * h), "K_d": tuple(2 * w * h), "k_ik": 100.0}
@@ -73,29 +79,60 @@ def baseline_gains(controller: str, estimate, q, case2_K_d) -> dict:
     return {"alpha": (w,) * m, "K": tuple(case2_K_d), **task, "L_d": 0.01, "L_k": 1e-3}
 
 
-#: The bandwidth (1/s) of the joint velocity loop in :func:`default_gains`.
-VELOCITY_BANDWIDTH = 30.0
+#: λ (1/s) of Case 2's and the TBG's joint velocity loop in :func:`default_gains`.
+VELOCITY_BANDWIDTH = 100.0
+
+#: λ₁ (1/s) of Case 1's per-joint damping in :func:`default_gains`.
+CASE1_BANDWIDTH = 30.0
 
 
 def default_gains(controller: str, robot, q) -> dict:
     """Gains for a robot other than the paper's arm, by one documented rule.
 
     ``robot`` is the controller's *estimated* robot: a gain rule must not read the
-    true one.  K_d (N·m·s/rad) is set per joint to λ Ĥ_ii(q) with λ = :data:`VELOCITY_BANDWIDTH`
-    = 30 s⁻¹: u = −K_d S_r then closes each joint's velocity loop at about λ
-    whatever the joint's inertia (the paper's arm has H_ii of 0.3–2.7 kg·m²
-    at q(0) and Table 2's K_d of 20–60 N·m·s/rad, the same order).  The task
-    gains are Table 2's (α = 25 (Case 1), 30 (Case 2), 2.2 + TBG; κ = 20;
+    true one.
+
+    **Case 2 and the TBG**: K_d = λ Ĥ(q), the full estimated inertia matrix
+    (N·m·s/rad) times λ = :data:`VELOCITY_BANDWIDTH` = 100 s⁻¹.  Why: the law
+    u = −K_d (q̇ − q̇_r) knows no dynamics, so K_d alone closes the joint velocity
+    loop H q̈ ≈ −K_d (q̇ − q̇_r), whose modes are the eigenvalues of H⁻¹K_d.
+    With K_d = λ Ĥ they all sit at λ (exactly so for an exact model at q(0)).
+    A *diagonal* K_d cannot do this on arms with aligned joint axes: the
+    off-diagonal inertia couples them, and the modes of H⁻¹K_d then spread by
+    κ(D^{-1/2} H D^{-1/2}) for K_d = D, at best (over every diagonal D,
+    measured at the home) 7.4 on the Panda, 25 on the z1 (joints 3–4) and 46 on
+    the xArm7 (joints 1 and 3 collinear at its home: q̇₁ = −q̇₃ moves almost no
+    inertia).  The slowest mode must sit well above the task loop's α₂ (30 s⁻¹)
+    for the cascade to track, and the fastest below RK4's stability limit
+    (λ dt < 2.78) with the 95 % error's heavier estimate (uniform error: Ĥ ≈
+    1.95³ H), which no diagonal K_d achieves on the xArm7 at dt = 1 ms: the
+    former rule K_d = 30 s⁻¹ × Ĥ_ii left slow modes near 14 s⁻¹ (Case 2 at
+    0 %: 1.3 mm on the Panda), and six times it made the fast mode unstable.
+    λ = 100 s⁻¹ is about 3 α₂ and λ dt = 0.1 at dt = 1 ms (0.74 with the 95 %
+    estimate).  Theorem 2 needs K_d positive definite, which λ Ĥ is.
+
+    **Case 1**: K_d = λ₁ Ĥ_ii per joint (diagonal), λ₁ = :data:`CASE1_BANDWIDTH`
+    = 30 s⁻¹: its Y_r Θ̂ term carries the dynamics and K_d only damps what is
+    left (the paper's arm has H_ii of 0.3–2.7 kg·m² at q(0) and Table 2's K_d of
+    60 N·m·s/rad, the same order).
+
+    The task gains are Table 2's (α = 25 (Case 1), 30 (Case 2), 2.2 + TBG; κ = 20;
     t_b = 0.4 s; Γ = 0.01), except γ_p = 1 m/s² (rad/s² on orientation rows),
     the value with the smallest tracking error in the paper arm's γ_p study
     (the report): Table 2's 0.01 m/s² forms no sliding mode.
+
+    Returns
+    -------
+    dict
+        Gain name → value; Case 2's and the TBG's K_d as a tuple of n rows.
     """
-    K_d = VELOCITY_BANDWIDTH * np.diag(robot.inertia(q))
+    H = robot.inertia(q)
     m = robot.m
-    gains = {"K_d": tuple(K_d.tolist())}
     if controller == "case1":
-        return {**gains, "alpha": (25.0,) * m, "Gamma": 0.01}
-    gains.update(gamma_p=(1.0,) * m, kappa=20.0)
+        K_d = CASE1_BANDWIDTH * np.diag(H)
+        return {"K_d": tuple(K_d.tolist()), "alpha": (25.0,) * m, "Gamma": 0.01}
+    K_d = VELOCITY_BANDWIDTH * 0.5 * (H + H.T)  # symmetric to the last bit
+    gains = {"K_d": tuple(map(tuple, K_d.tolist())), "gamma_p": (1.0,) * m, "kappa": 20.0}
     if controller == "case2":
         return {**gains, "alpha": (30.0,) * m}
     return {**gains, "alpha": (2.2,) * m, "t_b": 0.4}

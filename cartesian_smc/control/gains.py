@@ -2,7 +2,11 @@
 
 The paper's gains are diagonal matrices (K_d, α, γ_p) or positive scalars
 (κ, Γ).  Each is given as a scalar (the same on every axis), a vector of
-diagonal entries, or a diagonal matrix, and stored as its diagonal.
+diagonal entries, or a diagonal matrix, and stored as its diagonal.  Case 2's
+joint damping K_d may also be a full symmetric positive-definite matrix
+(:func:`damping_gain`; Theorem 2 needs K_d > 0, not diagonal), which the
+default gain rule of other robots uses
+(:func:`~cartesian_smc.control.gain_rules.default_gains`).
 """
 
 from __future__ import annotations
@@ -11,7 +15,7 @@ import numpy as np
 
 from ..errors import format_value, format_vector
 
-__all__ = ["diagonal_gain", "positive_scalar", "check_schedule"]
+__all__ = ["diagonal_gain", "damping_gain", "positive_scalar", "check_schedule"]
 
 
 def diagonal_gain(name: str, value, size: int, *, allow_zero: bool = False) -> np.ndarray:
@@ -66,6 +70,56 @@ def diagonal_gain(name: str, value, size: int, *, allow_zero: bool = False) -> n
         kind = "positive semi-definite" if allow_zero else "positive definite"
         raise ValueError(f"{name} must be {kind}: got diagonal {format_vector(a)}")
     return a
+
+
+def damping_gain(name: str, value, size: int) -> np.ndarray:
+    """A positive-definite joint gain: its diagonal, or the full matrix when it has one.
+
+    Parameters
+    ----------
+    name : str
+        Gain name, used in the error message.
+    value : float, array-like of shape (size,) or (size, size)
+        The gain: as :func:`diagonal_gain`, or a symmetric positive-definite
+        matrix with off-diagonal entries.
+    size : int
+        Dimension of the matrix.
+
+    Returns
+    -------
+    ndarray, shape (size,) for a diagonal gain, (size, size) otherwise
+
+    Raises
+    ------
+    ValueError
+        What :func:`diagonal_gain` refuses; a matrix that is not symmetric
+        (to 1e-12 relative) or not positive definite, with its value.
+    """
+    a = np.asarray(value, dtype=float) if _is_real_matrix(value) else None
+    if a is None or a.shape != (size, size) or np.all(a == np.diag(np.diag(a))):
+        return diagonal_gain(name, value, size)
+    if not np.all(np.isfinite(a)) or not np.allclose(a, a.T, rtol=1e-12, atol=0.0):
+        raise ValueError(
+            f"{name} must be a finite symmetric {size}x{size} matrix, got "
+            f"{format_value(a.tolist())}"
+        )
+    lowest = np.linalg.eigvalsh(a)[0]
+    if not lowest > 0:
+        raise ValueError(
+            f"{name} must be positive definite: its smallest eigenvalue is {lowest:g} "
+            f"({format_value(a.tolist())})"
+        )
+    return a
+
+
+def _is_real_matrix(value) -> bool:
+    try:
+        raw = np.array(value)
+        return raw.ndim == 2 and not np.iscomplexobj(raw) and raw.dtype != object and (
+            np.issubdtype(raw.dtype, np.number)
+        )
+    except (TypeError, ValueError):
+        return False
 
 
 def positive_scalar(name: str, value) -> float:

@@ -28,7 +28,7 @@ from ..model.tasks import TaskRows
 from ..numerics.batching import ExactRepr, key, shared, stack
 from .base import Controller
 from .gain_space import Gain
-from .gains import check_schedule, diagonal_gain, positive_scalar
+from .gains import check_schedule, damping_gain, diagonal_gain, positive_scalar
 from .nullspace import NullSpaceRows, redundancy_for, reference_velocity
 from .tbg import ConstantGain, TimeBaseGenerator
 
@@ -71,7 +71,7 @@ class _SlidingLaw:
         self._estimates = [c.estimate for c in controllers]
         self._reference = shared([c.trajectory for c in controllers])
         self._alpha = shared([c.alpha for c in controllers])
-        self._minus_K_d = stack(controllers, "_minus_K_d")
+        self._minus_K_d, self._full_K_d = _damping_rows(controllers)
         self._gamma_p = stack(controllers, "gamma_p")
         kappa = stack(controllers, "kappa")
         self._kappa = kappa if len(controllers) == 1 else kappa[:, None]
@@ -99,7 +99,17 @@ class _SlidingLaw:
         else:
             sigma_dot = np.array([s(S_e[b]) for b, s in enumerate(self._signs)])
         zdot = np.concatenate((sigma_dot, self._zero), axis=-1)
-        return self._minus_K_d * S_r, zdot, factors.failures  # (17)
+        U = np.matvec(self._minus_K_d, S_r) if self._full_K_d else self._minus_K_d * S_r
+        return U, zdot, factors.failures  # (17)
+
+
+def _damping_rows(controllers):
+    """(−K_d of every row, stacked; whether any is a full matrix, then all are (B, n, n))."""
+    gains = [c._minus_K_d for c in controllers]
+    if all(g.ndim == 1 for g in gains):
+        return stack(controllers, "_minus_K_d"), False
+    full = [g if g.ndim == 2 else np.diag(g) for g in gains]
+    return (full[0] if len(full) == 1 else np.array(full)), True
 
 
 class SlidingModeCartesian(Controller):
@@ -111,8 +121,10 @@ class SlidingModeCartesian(Controller):
         The estimated robot; only its Jacobian Ĵ is used.
     trajectory : callable
         ``trajectory(t) -> (x_d, xdot_d, xddot_d)``.
-    K_d : float or array-like, shape (n,)
-        Diagonal of K_d2 (N·m·s/rad), > 0.  Table 2: 50, 20.
+    K_d : float or array-like, shape (n,) or (n, n)
+        K_d2 (N·m·s/rad), positive definite: its diagonal (Table 2: 50, 20),
+        or a full symmetric matrix (the default rule on other robots,
+        :func:`~cartesian_smc.control.gain_rules.default_gains`).
     alpha : float, array-like of shape (m,), or callable
         α₂ (1/s): a constant diagonal gain, or a schedule ``alpha(t) -> (m,)``
         such as :class:`~cartesian_smc.control.TimeBaseGenerator`.
@@ -144,7 +156,7 @@ class SlidingModeCartesian(Controller):
         self.estimate, self.trajectory = estimate, trajectory
         self.redundancy = redundancy_for(estimate, redundancy)
         m = estimate.m
-        self.K_d = diagonal_gain("K_d", K_d, estimate.n)
+        self.K_d = damping_gain("K_d", K_d, estimate.n)
         self.alpha = alpha if callable(alpha) else ConstantGain(alpha, m)
         # ≥ 0: the TBG term alone (after="switch") vanishes at t = 0 (ζ̇(0) = 0, eq. 32)
         check_schedule("alpha", self.alpha, m, (0.0,), allow_zero=True)

@@ -226,9 +226,8 @@ def build(scenario: Scenario) -> Built:
     if is_custom(s.controller):
         defaults = {}  # a controller of one's own: its own __init__'s defaults
     elif s.controller in BASELINES:
-        case2 = PAPER_GAINS["case2"] if paper else default_gains("case2", estimate, q0)
-        defaults = baseline_gains(s.controller, estimate, q0, np.broadcast_to(
-            np.asarray(case2["K_d"], dtype=float), (true.n,)))
+        case2_K_d = PAPER_GAINS["case2"]["K_d"] if paper else None
+        defaults = baseline_gains(s.controller, estimate, q0, case2_K_d)
     elif paper:
         defaults = PAPER_GAINS[s.controller]
     else:

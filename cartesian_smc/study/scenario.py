@@ -225,7 +225,7 @@ class Scenario:
     def as_dict(self) -> dict:
         """JSON-ready settings (lists for vectors; see :meth:`from_dict`)."""
         d = asdict(self)
-        d["gains"] = {k: list(v) if isinstance(v, tuple) else v for k, v in self.gains.items()}
+        d["gains"] = {k: _listed(v) for k, v in self.gains.items()}
         for key in ("offset", "start_offset", "q0", "v0", "lock"):
             d[key] = list(d[key])
         d["conditions"] = self.conditions.as_dict()
@@ -248,10 +248,7 @@ class Scenario:
         conditions = {
             k: tuple(v) if isinstance(v, list) else v for k, v in conditions.items()
         }
-        gains = {
-            k: tuple(v) if isinstance(v, list) else v
-            for k, v in settings.pop("gains", {}).items()
-        }
+        gains = {k: _tupled(v) for k, v in settings.pop("gains", {}).items()}
         return cls(**settings, gains=gains, conditions=Conditions(**conditions))
 
 
@@ -297,3 +294,13 @@ def located(scenario: Scenario, folder=".") -> Scenario:
         changes["trajectory"] = {**scenario.trajectory,
                                  "file": _anchored(scenario.trajectory["file"], folder)}
     return replace(scenario, **changes) if changes else scenario
+
+
+def _listed(gain):
+    """A gain as JSON/TOML wants it: tuples (a vector, a matrix's rows) as lists."""
+    return [_listed(g) for g in gain] if isinstance(gain, tuple) else gain
+
+
+def _tupled(gain):
+    """A gain read from a file: lists (a vector, a matrix's rows) as tuples, hashable."""
+    return tuple(_tupled(g) for g in gain) if isinstance(gain, list) else gain

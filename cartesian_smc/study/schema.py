@@ -33,9 +33,10 @@ radius, size                        0 < r ≤ 10³ m
 normal, axis, rotation              3 entries, |x| ≤ 10³
 amplitude, phase                    |a| ≤ 10³ rad
 sign_width                          0 < w ≤ 10³ m/s
-gains                               at most 16 names, each a number or a vector of at
-                                    most 64, |g| ≤ :data:`MAX_GAIN` = 10⁹ (or a mode's
-                                    name of at most 32 characters)
+gains                               at most 16 names, each a number, a vector of at
+                                    most 64 or a square matrix of at most 64 rows,
+                                    |g| ≤ :data:`MAX_GAIN` = 10⁹ (or a mode's name of
+                                    at most 32 characters)
 noise_q; noise_v                    0 ≤ σ ≤ 10 rad; 0 ≤ σ ≤ 10³ rad/s
 payload_mass                        0 ≤ m ≤ 10⁴ kg
 viscous, coulomb                    a number or a vector of at most 64, 0 ≤ F ≤ 10⁶
@@ -138,14 +139,26 @@ def _is_number(value) -> bool:
 def _scalar_or_vector(unit: str, low: float, high: float, words: bool = False):
     """A number or a list of at most MAX_JOINTS numbers, each finite in [low, high].
 
-    With ``words``, a short name too (a mode, such as the TBG's ``after = "switch"``).
+    With ``words``, a short name too (a mode, such as the TBG's ``after = "switch"``),
+    or a square matrix: a list of at most MAX_JOINTS rows of as many numbers
+    (Case 2's K_d of the default gain rule).
     """
 
     def check(value):
         if words and isinstance(value, str) and len(value) <= 32:
             return value
         entries = value if isinstance(value, list) else [value]
-        if not entries or len(entries) > MAX_JOINTS or not all(map(_is_number, entries)):
+        if words and entries and all(isinstance(row, list) for row in entries):
+            if not all(len(row) == len(entries) for row in entries):
+                raise PydanticCustomError(
+                    "square_matrix", "expected a square matrix: {rows} rows of {rows} numbers",
+                    {"rows": len(entries)},
+                )
+            entries = [entry for row in entries for entry in row]
+            most = MAX_JOINTS * MAX_JOINTS
+        else:
+            most = MAX_JOINTS
+        if not entries or len(entries) > most or not all(map(_is_number, entries)):
             raise PydanticCustomError(
                 "number_or_vector",
                 "expected a number or a list of 1 to {most} numbers ({unit})",
