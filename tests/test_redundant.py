@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from cartesian_smc.control import OperationalSpace, SlidingModeCartesian
+from cartesian_smc.control.gain_rules import default_gains
 from cartesian_smc.control.nullspace import NullSpaceRows, Redundancy, redundancy_for
 from cartesian_smc.model import load_robot
 from cartesian_smc.numerics.generalised import GeneralisedInverse
@@ -45,11 +46,12 @@ def test_the_generalised_inverse_is_a_right_inverse_and_its_projector_moves_no_t
 
 # Measured over t ≥ 5 s of a 10 s hold (dt = 2 ms) from 0.3 rad off the home in the null space:
 # largest |q − home| (rad), largest |q − q(10 s)| (rad: the drift), largest task error (m, rad).
-# OSC: 7.8e-11, 7.8e-11, 6.8e-15 (the exact model decouples the posture).  Case 2 is model-free:
-# gravity's null-space component holds the posture off the home, and its sliding variable's
-# chatter moves the arm by a few mm (Theorem 2 covers no m < n): 0.0198, 0.0048, 0.0024.
-# Thresholds about 3× those (1e-6 where the measurement is rounding).
-HOLDS = [("osc", 1e-6, 1e-6, 1e-6), ("case2", 0.06, 0.015, 0.008)]
+# OSC: 7.8e-11, 7.8e-11, 6.8e-15 (the exact model decouples the posture).  Case 2 is model-free
+# (Theorem 2 covers no m < n), with the default rule's K_d = 100 s⁻¹ × Ĥ(home): gravity's
+# null-space component holds the posture off the home: 0.0029, 1.6e-6, 1.2e-6 (with
+# K_d = 30 s⁻¹ × Ĥ_ii: 0.0198, 0.0048, 0.0024).  Thresholds about 3× those (1e-6 where the
+# measurement is rounding).
+HOLDS = [("osc", 1e-6, 1e-6, 1e-6), ("case2", 0.009, 5e-6, 4e-6)]
 
 
 @pytest.mark.parametrize("law, offset, drift, error", HOLDS)
@@ -60,7 +62,7 @@ def test_the_posture_converges_where_the_task_leaves_room_and_does_not_drift(
     if law == "osc":
         controller = OperationalSpace(robot, hold, 100.0, 20.0)
     else:
-        K_d = 30.0 * np.maximum(np.diag(robot.inertia(home)), 0.1)  # a floor: see README
+        K_d = default_gains("case2", robot, home)["K_d"]
         controller = SlidingModeCartesian(robot, hold, K_d, 30.0, 1.0, 20.0)
     assert controller.redundancy.posture.tolist() == home.tolist()  # default: the home
     r = simulate(robot, controller, hold, q0, duration=10.0, dt=2e-3)

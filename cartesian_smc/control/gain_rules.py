@@ -105,11 +105,14 @@ def default_gains(controller: str, robot, q) -> dict:
     inertia).  The slowest mode must sit well above the task loop's α₂ (30 s⁻¹)
     for the cascade to track, and the fastest below RK4's stability limit
     (λ dt < 2.78) with the 95 % error's heavier estimate (uniform error: Ĥ ≈
-    1.95³ H), which no diagonal K_d achieves on the xArm7 at dt = 1 ms: the
-    former rule K_d = 30 s⁻¹ × Ĥ_ii left slow modes near 14 s⁻¹ (Case 2 at
-    0 %: 1.3 mm on the Panda), and six times it made the fast mode unstable.
-    λ = 100 s⁻¹ is about 3 α₂ and λ dt = 0.1 at dt = 1 ms (0.74 with the 95 %
-    estimate).  Theorem 2 needs K_d positive definite, which λ Ĥ is.
+    1.95³ H), which no diagonal K_d achieves on the xArm7 at dt = 1 ms:
+    K_d = 30 s⁻¹ × Ĥ_ii leaves slow modes of 12–15 s⁻¹ on these arms (Case 2 at
+    0 %: 1.3 mm on the Panda's pose circle), and six times that makes the
+    xArm7's fast mode unstable.  λ = 100 s⁻¹ is about 3 α₂, and λ dt = 0.1 at
+    dt = 1 ms (0.74 with the 95 % estimate).  λ Ĥ(q(0)) is constant, symmetric
+    and positive definite; the paper's K_d2 is a positive diagonal, and whether
+    Theorem 2's proof carries over to a full matrix is not shown here: the
+    README's robot tables measure it.
 
     **Case 1**: K_d = λ₁ Ĥ_ii per joint (diagonal), λ₁ = :data:`CASE1_BANDWIDTH`
     = 30 s⁻¹: its Y_r Θ̂ term carries the dynamics and K_d only damps what is
