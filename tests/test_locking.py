@@ -56,3 +56,21 @@ def test_known_grippers_are_locked_by_default_and_ur3_is_a_ur3():
     # the UR3's upper arm is 0.24365 m long along z (the UR5's 0.425 m)
     elbow = ur3.model.jointPlacements[ur3.model.getJointId("elbow_joint")].translation
     assert elbow[2] == pytest.approx(0.24365)
+
+
+def test_view_locks_the_joints_of_the_urdf_it_is_given():
+    """`view --urdf panda.urdf --lock …` draws the arm the run locked (same fingerprint)."""
+    from argparse import Namespace
+    from pathlib import Path
+
+    from cartesian_smc.cli.view import _robot
+
+    panda = load_robot("panda")
+    given = Namespace(urdf=Path(panda.source), frame="panda_hand_tcp", offset=None,
+                      task="pose", lock=["panda_finger_joint1", "panda_finger_joint2"])
+    robot = _robot(given, None)
+    assert robot.n == 7 and robot.fingerprint == panda.fingerprint
+    unlocked = _robot(Namespace(**{**vars(given), "lock": None}), None)
+    assert unlocked.n == 9 and unlocked.fingerprint != panda.fingerprint
+    with pytest.raises(ValueError, match="--lock panda_finger_joint1 needs --urdf"):
+        _robot(Namespace(urdf=None, lock=["panda_finger_joint1"]), None)

@@ -54,6 +54,9 @@ def add_parser(subparsers) -> None:
                       help="task point in --frame, m")
     view.add_argument("--task", choices=["position", "pose", "planar_pose"],
                       help="task of --urdf")
+    view.add_argument("--lock", nargs="+", metavar="JOINT[=VALUE]",
+                      help="joints of --urdf held fixed, as the run locked them (rad, m; "
+                           "default: their neutral position)")
     view.add_argument(
         "--keep-open",
         action="store_true",
@@ -63,14 +66,20 @@ def add_parser(subparsers) -> None:
 
 
 def _robot(args, result):
-    """The robot to draw: --urdf (with --frame, --offset, --task) or the result's own."""
+    """The robot to draw: --urdf (with --frame, --offset, --task, --lock) or the result's own."""
     from ..model.robots import load_robot
     from ..view.drawable import robot_of
 
     if args.urdf is None:
+        if args.lock is not None:
+            raise ValueError(
+                f"--lock {' '.join(args.lock)} needs --urdf: the result's own robot is drawn "
+                "with the locks it records"
+            )
         return robot_of(result)
     return load_robot(
-        str(args.urdf), frame=args.frame, offset=args.offset, task=args.task, gravity="none"
+        str(args.urdf), frame=args.frame, offset=args.offset, task=args.task, gravity="none",
+        lock=args.lock,
     )
 
 
