@@ -29,11 +29,15 @@ def _same_result(a, b):
 
 
 def test_a_batch_with_a_divergent_a_singular_and_a_refused_run_gives_the_unbatched_runs():
-    """Kinova's TBG with the exact model stops on a singular Ĵ at 0.744 s; Case 1 with
-    Γ = 10 diverges at 3 ms; K_d = −1 is refused when built.  Each outcome, and the runs
-    beside them, equal the run alone: same arrays bit for bit, same status and message."""
+    """Kinova's TBG with the exact model and a per-joint K_d = 30 s⁻¹ × Ĥ_ii stops on a
+    singular Ĵ at 0.744 s; Case 1 with Γ = 10 diverges at 3 ms; K_d = −1 is refused when
+    built.  Each outcome, and the runs beside them, equal the run alone: same arrays bit for
+    bit, same status and message."""
+    kinova = Scenario("tbg", robot="kinova", dynamic_error=0, kinematic_error=0, duration=1.0)
+    built = build(kinova)
+    per_joint = tuple(30.0 * np.diag(built[1].estimate.inertia(built.q0)))
     scenarios = [
-        Scenario("tbg", robot="kinova", dynamic_error=0, kinematic_error=0, duration=1.0),
+        kinova.replace(gains={"K_d": per_joint}),
         Scenario("tbg", robot="kinova", duration=1.0),
         Scenario("case1", gains={"Gamma": 10.0}, duration=1.0),
         Scenario("case1", duration=1.0),
