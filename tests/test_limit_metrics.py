@@ -45,3 +45,25 @@ def test_simulate_prints_the_limits_a_run_exceeds_and_records_its_margins(tmp_pa
     run = json.loads((tmp_path / "summary.json").read_text())["run"]
     assert run["min_position_margin_rad"] > 1.0  # measured 1.72 rad (elbow)
     assert 0.05 < run["min_manipulability"] < 0.2  # measured 0.102
+
+
+def test_sweep_and_compare_rows_carry_the_limits_simulate_records():
+    import pandas as pd
+
+    from cartesian_smc.study import build, run
+    from cartesian_smc.study.compare import ranked_table
+    from cartesian_smc.study.sweep import grid
+    from cartesian_smc.study.sweep.rows import ROW_SAMPLES, run_point
+
+    (point,) = grid(["osc"], [], 1, {"robot": "panda", "duration": 0.3})
+    row = run_point(point)
+    built = build(point.scenario)
+    limits = limit_summary(run(point.scenario, built), built[0], samples=ROW_SAMPLES)
+    assert row["status"] == "complete"
+    assert row["min_position_margin_rad"] == limits["min_position_margin_rad"]
+    assert row["max_speed_over_limit"] == np.nanmax(limits["peak_speed_over_limit"])
+    assert row["min_manipulability"] == limits["min_manipulability"]
+    frame = pd.DataFrame([{**row, "robot": "panda", "gravity": "world", "param_error": 0.0,
+                           "cost_us": float("nan")}])
+    line = next(x for x in ranked_table(frame) if x.startswith("| 1 | osc"))
+    assert f"{row['min_position_margin_rad']:.2g} rad, {row['max_speed_over_limit']:.2f}×" in line

@@ -374,7 +374,7 @@ def run(scenario: Scenario, built=None):
     )
 
 
-def run_batch(scenarios, batch_size: int = 64) -> list:
+def run_batch(scenarios, batch_size: int = 64, *, with_plants: bool = False) -> list:
     """Simulate many scenarios, batched in lockstep where they can be; outcomes in order.
 
     Each outcome is what :func:`run` would return or raise for that scenario
@@ -383,10 +383,13 @@ def run_batch(scenarios, batch_size: int = 64) -> list:
     refused setting, an unreachable path).  Scenarios share a batch when they
     share the step, the length, the controller class and the dimensions, and
     (under realistic conditions) the control timing; a batch's rows give the
-    numbers of the unbatched runs (``tests/test_rollouts.py``).
+    numbers of the unbatched runs (``tests/test_rollouts.py``).  With
+    ``with_plants``, each outcome comes as ``(outcome, plant)``, the true robot it
+    ran on (None for a scenario that could not be built).
     """
     scenarios = list(scenarios)
     outcomes = [None] * len(scenarios)
+    plants = [None] * len(scenarios)
     groups = {}
     for i, scenario in enumerate(scenarios):
         try:
@@ -394,6 +397,7 @@ def run_batch(scenarios, batch_size: int = 64) -> list:
         except Exception as exc:  # noqa: BLE001 - this scenario's outcome, not the batch's
             outcomes[i] = exc
             continue
+        plants[i] = runnable.plant
         groups.setdefault((scenario.dt, scenario.duration), []).append((i, runnable, scenario))
     for (dt, duration), members in groups.items():
         done = simulate_many(
@@ -405,4 +409,4 @@ def run_batch(scenarios, batch_size: int = 64) -> list:
         )
         for (i, _, _), outcome in zip(members, done, strict=True):
             outcomes[i] = outcome
-    return outcomes
+    return list(zip(outcomes, plants, strict=True)) if with_plants else outcomes

@@ -8,8 +8,9 @@ resumable, Dask), times each controller's evaluation, and writes
   gravity reading and ``cost_us``, the median controller evaluation in µs);
 * ``compare.md`` — per robot, reading and error level, the controllers ranked
   by RMS error over the last third, with settling, peak torque against the
-  URDF effort limit, torque total variation, ripple, chattering and cost (the
-  median over the seeds of the complete runs); every failed run is a row with
+  URDF effort limit, torque total variation, ripple, chattering, the joint
+  limits (position margin, speed over the velocity limit, manipulability) and
+  cost (the median over the seeds of the complete runs); every failed run is a row with
   its reason (and seed);
 * ``compare.png`` — the error against the parameter error per controller, and
   a Pareto plot of tracking error against control effort.
@@ -153,7 +154,9 @@ def ranked_table(frame) -> list:
         "last, with their reason. Peak torque is the largest |u| over joints and time, "
         "against the URDF effort limit (⚠ exceeded). Ripple: torque content a decade above "
         "the reference's fundamental, its peak-to-peak as a fraction of the effort limit "
-        "(chattering above 1 %). "
+        "(chattering above 1 %). Limits: the smallest margin of any joint to its position "
+        "limits (rad), the largest peak speed over its velocity limit (⚠ exceeded) and the "
+        "smallest manipulability √det(JJᵀ), along the run. "
         "Cost: median evaluation of the controller, µs.",
         "",
     ]
@@ -164,8 +167,8 @@ def ranked_table(frame) -> list:
             f"parameter error {error:+.0%}",
             "",
             "| rank | controller | RMS error, last third | max error, last third | settling "
-            "(1 mm) | peak torque / limit | torque TV (N·m/s) | ripple | cost (µs) |",
-            "|---|---|---|---|---|---|---|---|---|",
+            "(1 mm) | peak torque / limit | torque TV (N·m/s) | ripple | limits | cost (µs) |",
+            "|---|---|---|---|---|---|---|---|---|---|",
         ]
         done, failed = _by_controller(rows)
         for rank, (_, r) in enumerate(done.iterrows(), start=1):
@@ -177,6 +180,7 @@ def ranked_table(frame) -> list:
                 f"{r['peak_torque_max_Nm']:.3g} N·m ({over:.2f}×){flag} | "
                 f"{r['torque_tv_max_Nm_per_s']:.3g} | {r['ripple_max_fraction']:.2%}"
                 + (" (chatters)" if r["chatters"] else "")
+                + f" | {_limits(r)}"
                 + (f" | {r['cost_us']:.3g} |" if np.isfinite(r["cost_us"]) else " | – |")
             )
         for _, r in failed.iterrows():
@@ -184,9 +188,23 @@ def ranked_table(frame) -> list:
             seed = f" (seed {r['seed']})" if len(rows[rows["controller"] == r["controller"]]) > 1 \
                 else ""
             lines.append(f"| – | {markdown_text(r['controller'])}{seed} | "
-                         f"{markdown_text(r['status'])}: {reason} | | | | | | |")
+                         f"{markdown_text(r['status'])}: {reason} | | | | | | | |")
         lines.append("")
     return lines
+
+
+def _limits(r) -> str:
+    """The limits cell of a ranked row: position margin, speed over its limit, manipulability
+    ("–" for what the row does not hold, e.g. a table written before these columns)."""
+    def shown(key, text):
+        value = r.get(key, np.nan)
+        return text.format(value) if np.isfinite(value) else "–"
+
+    speed = r.get("max_speed_over_limit", np.nan)
+    flag = " ⚠" if np.isfinite(speed) and speed > 1 else ""
+    return (f"{shown('min_position_margin_rad', '{:.2g} rad')}, "
+            f"{shown('max_speed_over_limit', '{:.2f}×')}{flag}, "
+            f"w {shown('min_manipulability', '{:.2g}')}")
 
 
 def _by_controller(rows):

@@ -7,8 +7,8 @@ gives the errors and the effort): along the recorded run,
   min_t min(q_i − q_i,low, q_i,up − q_i) (rad or m; negative: outside);
 * the peak speed of each joint over its URDF velocity limit, max_t |q̇_i| / q̇_i,max;
 * the smallest manipulability w = √det(J Jᵀ) of the task Jacobian (Yoshikawa
-  1985), and the smallest σ_min(J)/σ_max(J), both at most :data:`SAMPLES` evenly
-  spaced samples (exact at the recorded samples);
+  1985), and the smallest σ_min(J)/σ_max(J), both at most ``samples`` (default
+  :data:`SAMPLES`) evenly spaced samples (exact at the recorded samples);
 * for a redundant arm (m < n), the null-space posture error at the end,
   max_i |(N (q ⊖ q_p))_i| with N = I − J⁺J and q_p the robot's default posture
   (its home; :attr:`~cartesian_smc.model.robot.Robot.posture`): the part of the
@@ -30,7 +30,7 @@ __all__ = ["SAMPLES", "limit_summary", "limit_warnings"]
 SAMPLES = 500
 
 
-def limit_summary(result, robot) -> dict:
+def limit_summary(result, robot, samples: int = SAMPLES) -> dict:
     """The limit metrics of the module docstring, JSON-ready.
 
     Parameters
@@ -39,6 +39,8 @@ def limit_summary(result, robot) -> dict:
         A recorded run (q of shape (N, nq), v of shape (N, n)).
     robot : Robot
         The true robot of the run (its limits and task Jacobian).
+    samples : int, optional
+        Most samples at which the manipulability is taken (default :data:`SAMPLES`).
     """
     model = robot.model
     q, v = np.asarray(result.q), np.asarray(result.v)
@@ -52,7 +54,7 @@ def limit_summary(result, robot) -> dict:
     speed_limit = np.asarray(model.velocityLimit, dtype=float)
     with np.errstate(divide="ignore", invalid="ignore"):
         speed = np.where(speed_limit > 0, np.abs(v).max(axis=0) / speed_limit, np.nan)
-    rows = np.unique(np.linspace(0, len(q) - 1, min(SAMPLES, len(q))).astype(int))
+    rows = np.unique(np.linspace(0, len(q) - 1, min(samples, len(q))).astype(int))
     w, rcond = np.inf, np.inf
     for k in rows:
         sigma = np.linalg.svd(robot.jacobian(q[k]), compute_uv=False)

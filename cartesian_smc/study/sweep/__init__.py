@@ -37,6 +37,12 @@ ripple_max_fraction the ripple's peak-to-peak over the joint's effort limit, lar
 chatters            that fraction exceeds ``metrics.CHATTERING_LIMIT_FRACTION`` (1 %)
 error_at_t_b_m      error norm at the TBG's deadline t_b (NaN for other controllers)
 control_energy_N2m2s  ∫ uᵀu dt
+min_position_margin_rad  smallest distance of any joint to its URDF position limits along the
+                    run (rad or m; < 0: outside; NaN: no joint has limits)
+max_speed_over_limit  largest peak |q̇_i| / velocity limit over joints (> 1: exceeded; NaN:
+                    no velocity limits)
+min_manipulability  smallest √det(J Jᵀ) of the task Jacobian at 50 samples of the run
+                    (:mod:`cartesian_smc.study.limit_metrics`, ``rows.ROW_SAMPLES``)
 meets_claim         the paper's claim for this controller holds (False for baselines; see
                     :func:`cartesian_smc.study.report.rule_table`: the error stays within
                     1 mm over the last third, for the TBG from t_b on)

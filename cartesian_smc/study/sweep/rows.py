@@ -32,12 +32,20 @@ _METRICS = (
     "ripple_max_fraction",
     "error_at_t_b_m",
     "control_energy_N2m2s",
+    "min_position_margin_rad",
+    "max_speed_over_limit",
+    "min_manipulability",
 )
 _ORIENTATION = ("rms_orientation_error_deg", "max_orientation_error_deg",
                 "final_orientation_error_deg")
 _COLUMNS = ("index", "point_id", "name", "controller", "seed")
 _OUTCOME = ("status", "reason", *_METRICS, "chatters", "meets_claim")
 
+
+#: Samples of a run at which a row's smallest manipulability is taken (simulate's
+#: summary takes :data:`~cartesian_smc.study.limit_metrics.SAMPLES`): 60 ms apart on a
+#: 3 s run, a few ms per row.
+ROW_SAMPLES = 50
 
 #: Every status a row can have (see :mod:`cartesian_smc.study.sweep`).
 STATUSES = ("complete", "diverged", "singular", "unreachable", "invalid", "error")
@@ -54,7 +62,8 @@ def run_points(points) -> list:
     A point's row is the same whichever points it runs with.
     """
     rows = []
-    for point, outcome in zip(points, run_batch([p.scenario for p in points]), strict=True):
+    ran = run_batch([p.scenario for p in points], with_plants=True)
+    for point, (outcome, plant) in zip(points, ran, strict=True):
         row = {"index": point.index, "point_id": point.point_id, "name": point.scenario.name}
         row["controller"] = point.controller
         row.update(seed=point.seed, **point.values)
@@ -63,7 +72,7 @@ def run_points(points) -> list:
         try:
             if isinstance(outcome, BaseException):
                 raise outcome
-            row.update(_outcome(point.controller, outcome))
+            row.update(_outcome(point.controller, outcome, plant))
         except SimulationError as exc:
             singular = isinstance(exc.__cause__, SingularJacobianError)
             row.update(status="singular" if singular else "diverged", reason=str(exc))
@@ -77,12 +86,16 @@ def run_points(points) -> list:
     return rows
 
 
-def _outcome(controller: str, result) -> dict:
-    """The metric columns and the claim verdict of a completed run."""
+def _outcome(controller: str, result, plant) -> dict:
+    """The metric columns and the claim verdict of a completed run on the robot ``plant``."""
+    from ..limit_metrics import limit_summary
     from ..metrics import error_norm, summarize
     from ..report import REPRODUCED, claim_case1, claim_case2, claim_tbg
 
     m = summarize(result)
+    limits = limit_summary(result, plant, samples=ROW_SAMPLES)
+    speed = np.asarray(limits["peak_speed_over_limit"], dtype=float)
+    speed = float(speed[np.isfinite(speed)].max()) if np.isfinite(speed).any() else math.nan
     claim = {"case1": claim_case1, "case2": claim_case2, "tbg": claim_tbg}.get(controller)
     at_t_b = math.nan
     if controller == "tbg":
@@ -102,5 +115,13 @@ def _outcome(controller: str, result) -> dict:
         error_at_t_b_m=at_t_b,
         chatters=m["chatters"],
         control_energy_N2m2s=m["control_energy_N2m2s"],
+        min_position_margin_rad=_or_nan(limits["min_position_margin_rad"]),
+        max_speed_over_limit=speed,
+        min_manipulability=limits["min_manipulability"],
         meets_claim=claim is not None and claim(result).verdict == REPRODUCED,
     )
+
+
+def _or_nan(value) -> float:
+    """``value``, or NaN for None (a robot without that limit)."""
+    return math.nan if value is None else float(value)
