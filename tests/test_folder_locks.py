@@ -37,13 +37,13 @@ def test_a_lock_file_that_is_not_a_plain_file_of_its_own_is_refused(tmp_path, ki
     victim.write_text("precious")
     out = tmp_path / "out"
     out.mkdir()
-    lock = out / "run.lock"
+    lock = out / "writer.lock"
     {"symlink": lambda: lock.symlink_to("../victim.txt"),
      "hardlink": lambda: os.link(victim, lock),
      "fifo": lambda: os.mkfifo(lock)}[kind]()
     match = {"symlink": "symbolic link", "hardlink": "2 names", "fifo": "not a regular file"}
     with pytest.raises(OSError, match=match[kind]):
-        lock_folder(out, "run.lock")
+        lock_folder(out, "writer.lock")
     assert victim.read_text() == "precious"
 
 
@@ -52,34 +52,34 @@ def test_simulate_through_a_planted_lock_link_leaves_the_victim(tmp_path):
     victim.write_text("precious")
     out = tmp_path / "out"
     out.mkdir()
-    (out / "run.lock").symlink_to("../victim.txt")
+    (out / "writer.lock").symlink_to("../victim.txt")
     done = _simulate(out, "--duration", "0.5")
     assert done.returncode == 2 and "symbolic link" in done.stderr, done.stderr
     assert victim.read_text() == "precious" and not (out / "tbg.npz").exists()
 
 
 def test_a_folder_held_by_another_process_is_refused_naming_it(tmp_path):
-    with lock_folder(tmp_path, "run.lock"):
+    with lock_folder(tmp_path, "writer.lock"):
         done = _simulate(tmp_path, "--duration", "0.5")
         assert done.returncode == 2 and f"pid {os.getpid()}" in done.stderr, done.stderr
         assert done.stderr.strip().count("\n") == 0 and not (tmp_path / "tbg.npz").exists()
         with pytest.raises(FolderInUseError, match="being written by another run"):
-            lock_folder(tmp_path, "run.lock")
-    assert not (tmp_path / "run.lock").exists()  # released: removed
+            lock_folder(tmp_path, "writer.lock")
+    assert not (tmp_path / "writer.lock").exists()  # released: removed
     assert _simulate(tmp_path, "--duration", "0.5").returncode == 0
-    assert not (tmp_path / "run.lock").exists()
+    assert not (tmp_path / "writer.lock").exists()
 
 
 def test_a_lock_left_by_a_killed_writer_is_taken_over(tmp_path):
     holder = subprocess.Popen(
         [sys.executable, "-c", "import sys, time; from cartesian_smc.io.locks import "
-         "lock_folder; lock_folder(sys.argv[1], 'run.lock'); print('held', flush=True); "
+         "lock_folder; lock_folder(sys.argv[1], 'writer.lock'); print('held', flush=True); "
          "time.sleep(60)", str(tmp_path)], stdout=subprocess.PIPE, text=True, env=_env())
     assert holder.stdout.readline().strip() == "held"
     holder.kill()
     holder.wait()
-    assert (tmp_path / "run.lock").exists()  # SIGKILL: the file stays, its lock does not
-    lock_folder(tmp_path, "run.lock").release()
+    assert (tmp_path / "writer.lock").exists()  # SIGKILL: the file stays, its lock does not
+    lock_folder(tmp_path, "writer.lock").release()
 
 
 def test_two_simulate_runs_into_one_folder_leave_the_files_of_one(tmp_path):
@@ -87,7 +87,7 @@ def test_two_simulate_runs_into_one_folder_leave_the_files_of_one(tmp_path):
     refused while it runs; every file left is the first's."""
     first = _simulate(tmp_path, "--gamma-p", "20", "--duration", "3", wait=False)
     deadline = time.monotonic() + 120
-    while f"pid {first.pid}" not in _read(tmp_path / "run.lock"):
+    while f"pid {first.pid}" not in _read(tmp_path / "writer.lock"):
         assert first.poll() is None and time.monotonic() < deadline, first.stderr.read()
         time.sleep(0.05)
     second = _simulate(tmp_path, "--gamma-p", "1", "--duration", "0.5")
@@ -108,9 +108,9 @@ def _read(path: Path) -> str:
         return ""
 
 
-@pytest.mark.parametrize("planted", ["sweep.lock", "rows.csv"])
+@pytest.mark.parametrize("planted", ["writer.lock", "rows.csv"])
 def test_a_sweep_through_a_planted_link_leaves_the_victim(tmp_path, planted):
-    """``ln -s ../victim.txt out/sweep.lock; sweep --out out`` (and the same with rows.csv)."""
+    """``ln -s ../victim.txt out/writer.lock; sweep --out out`` (and the same with rows.csv)."""
     victim = tmp_path / "victim.txt"
     victim.write_text("precious")
     out = tmp_path / "out"
@@ -123,3 +123,18 @@ def test_a_sweep_through_a_planted_link_leaves_the_victim(tmp_path, planted):
     assert done.returncode == 2 and "symbolic link" in done.stderr, done.stderr
     assert planted in done.stderr and done.stderr.strip().count("\n") == 0
     assert victim.read_text() == "precious"
+
+
+def test_a_run_and_a_sweep_exclude_each_other_in_one_folder(tmp_path):
+    """Both take ``writer.lock``: a sweep into a folder a run holds is refused, and back."""
+    from cartesian_smc.errors import SweepFolderError
+    from cartesian_smc.study.sweep import grid, sweep
+
+    points = grid(["case2"], [], 1, {"duration": 0.01})
+    with lock_folder(tmp_path, writer="run"):
+        with pytest.raises(SweepFolderError, match="being written by another run .pid"):
+            sweep(points, tmp_path, workers=1)
+    with lock_folder(tmp_path, writer="sweep"):
+        done = _simulate(tmp_path, "--duration", "0.5")
+        assert done.returncode == 2 and "being written by another sweep (pid" in done.stderr
+    assert not (tmp_path / "rows.csv").exists() and not (tmp_path / "tbg.npz").exists()

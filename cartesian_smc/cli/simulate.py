@@ -135,7 +135,7 @@ def run(args) -> int:
     scenario = _scenario(args)
     built = build(scenario)  # every check before a file is touched
     out = output_folder(args.out)
-    with lock_folder(out, "run.lock"):  # one run at a time writes the folder
+    with lock_folder(out, writer="run"):  # one writer at a time (a run or a sweep)
         (out / "summary.json").unlink(missing_ok=True)  # written last: marks a whole run
         try:
             result = run(scenario, built)

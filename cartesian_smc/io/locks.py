@@ -1,10 +1,12 @@
 """One writer per output folder: an exclusive lock on a file in it.
 
-:func:`lock_folder` opens ``FOLDER/NAME`` and takes an exclusive advisory
-lock on it (``flock``; the kernel releases it when its holder exits, even by
-SIGKILL), then writes the holder (``pid P on HOST``) into it.  A second
-writer of the same folder is refused with :class:`FolderInUseError` naming
-the holder.  Released, the lock file is removed (before its lock is let go, so
+:func:`lock_folder` opens ``FOLDER/NAME`` (by default :data:`FOLDER_LOCK`, the
+one name every writer — ``simulate``'s run, a sweep — locks, so that they
+exclude each other too) and takes an exclusive advisory lock on it (``flock``;
+the kernel releases it when its holder exits, even by SIGKILL), then writes
+the holder (``WRITER: pid P on HOST``) into it.  A second writer of the same
+folder is refused with :class:`FolderInUseError` naming the holder and what
+it is.  Released, the lock file is removed (before its lock is let go, so
 that no writer waits on a name that is gone); one left by a killed process
 holds no lock and is taken over.
 
@@ -23,7 +25,10 @@ from pathlib import Path
 from ..errors import FolderInUseError
 from .files import open_plain_file
 
-__all__ = ["FolderLock", "lock_folder"]
+__all__ = ["FOLDER_LOCK", "FolderLock", "lock_folder"]
+
+#: The lock file of every writer of an output folder.
+FOLDER_LOCK = "writer.lock"
 
 
 class FolderLock:
@@ -46,17 +51,18 @@ class FolderLock:
         self.release()
 
 
-def lock_folder(folder, name: str, writer: str = "run") -> FolderLock:
+def lock_folder(folder, name: str = FOLDER_LOCK, writer: str = "run") -> FolderLock:
     """Hold ``folder/name`` exclusively.
 
     Parameters
     ----------
     folder : str or Path
         An existing folder.
-    name : str
-        The lock file's name in it, e.g. ``"run.lock"``.
+    name : str, optional
+        The lock file's name in it (default :data:`FOLDER_LOCK`).
     writer : str, optional
-        What writes the folder, for the message (``"run"``, ``"sweep"``).
+        What writes the folder (``"run"``, ``"sweep"``), recorded in the lock
+        file for the message another writer gets.
 
     Returns
     -------
@@ -80,16 +86,17 @@ def lock_folder(folder, name: str, writer: str = "run") -> FolderLock:
             try:
                 fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
             except OSError:
-                holder = fh.read(200).strip() or "another process"
+                kind, _, holder = fh.read(200).strip().rpartition(": ")
                 raise FolderInUseError(
-                    f"{str(Path(folder))!r} is being written by another {writer} ({holder}); "
-                    "wait for it to finish, or give another output folder"
+                    f"{str(Path(folder))!r} is being written by another {kind or 'process'} "
+                    f"({holder or 'its holder unknown'}); wait for it to finish, or give "
+                    "another output folder"
                 ) from None
             if not _same_file(path, fh):
                 fh.close()
                 continue
             fh.truncate(0)
-            fh.write(f"pid {os.getpid()} on {platform.node()}\n")
+            fh.write(f"{writer}: pid {os.getpid()} on {platform.node()}\n")
             fh.flush()
         except BaseException:
             fh.close()

@@ -57,10 +57,11 @@ computed them), and a different sweep is refused there.  Rows depend only on
 their scenario, so the table of an interrupted and resumed sweep equals that
 of an uninterrupted one.
 
-A folder is written by one sweep at a time: ``sweep.lock`` is locked while a
+A folder is written by one writer at a time: ``writer.lock`` is locked while a
 sweep runs (the lock dies with its process; the file is removed when the sweep
-ends), and a second sweep started on the same folder is refused with the
-holder's process id.  Neither ``sweep.lock`` nor ``rows.csv`` is opened
+ends), and a second sweep or a ``simulate`` run started on the same folder is
+refused with the holder's process id, as a sweep is while a run holds the
+folder (both take that lock).  Neither ``writer.lock`` nor ``rows.csv`` is opened
 through a link, or when it is a hard link to another file
 (:mod:`cartesian_smc.io.locks`, :func:`~cartesian_smc.io.files.open_append`).  Lines of
 

@@ -1,4 +1,4 @@
-"""The resumable table of a sweep folder: ``rows.csv``, ``sweep.json`` and the lock ``sweep.lock``.
+"""The resumable table of a sweep folder: ``rows.csv``, ``sweep.json`` and the lock ``writer.lock``.
 
 :class:`_Table` locks the folder for one sweep at a time, refuses a folder that
 holds another sweep, checks every line already in ``rows.csv`` (naming file and
@@ -26,7 +26,7 @@ from .rows import _COLUMNS, _OUTCOME, STATUSES
 class _Table:
     """``rows.csv`` of a sweep folder: locked, checked, appended row by row, read back exactly.
 
-    Opening it takes an exclusive lock on ``sweep.lock`` (released when the
+    Opening it takes an exclusive lock on ``writer.lock`` (released when the
     sweep ends or its process dies), refuses a folder that holds another
     sweep, and checks every line already in ``rows.csv`` against the sweep's
     points, naming the file and line of the first one that does not fit.
@@ -131,11 +131,12 @@ class _Table:
 
 
 def _lock(folder: Path):
-    """An exclusive lock on ``folder/sweep.lock`` (:func:`~cartesian_smc.io.locks.lock_folder`:
-    never through a link), or an error naming its holder."""
+    """An exclusive lock on ``folder/writer.lock`` (:func:`~cartesian_smc.io.locks.lock_folder`:
+    never through a link; the lock a run of ``simulate`` takes too), or an error naming its
+    holder."""
     folder.mkdir(parents=True, exist_ok=True)
     try:
-        return lock_folder(folder, "sweep.lock", "sweep")
+        return lock_folder(folder, writer="sweep")
     except FolderInUseError as exc:
         raise SweepFolderError(str(exc)) from None
 
