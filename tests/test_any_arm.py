@@ -398,3 +398,19 @@ def test_the_panda_with_locked_fingers_tracks_a_pose_from_the_command_line(tmp_p
     assert run_["null_space_posture_error_rad"] < 0.05
     again = load_scenario(tmp_path / "scenario.toml")
     assert again.lock == ("panda_finger_joint1=0.0", "panda_finger_joint2=0.01")
+
+
+@pytest.mark.parametrize("controller", ["case2", "tbg"])
+def test_the_paper_controllers_track_the_issues_panda_command(tmp_path, controller):
+    """The same command with Case 2 and the TBG (K_d = 100 s⁻¹ × Ĥ(q0), default_gains)."""
+    assert main(["simulate", "--robot", "panda", "--lock", "panda_finger_joint1",
+                 "panda_finger_joint2", "--task", "pose", "--controller", controller,
+                 "--dynamic-error", "0", "--kinematic-error", "0", "--duration", "1.5",
+                 "--out", str(tmp_path)]) == 0
+    run_ = json.loads((tmp_path / "summary.json").read_text())["run"]
+    # measured: Case 2 1.8e-7 m, 1.1e-4°, posture 0.0017 rad; TBG 4.3e-6 m, 3.4e-4°, 0.0018 rad
+    # (the issue's bar: 1 mm, 0.1°; the README's posture tolerance 0.15 rad)
+    assert run_["rms_error_m"] < 1e-3 and run_["max_orientation_error_deg"] < 0.1
+    assert run_["null_space_posture_error_rad"] < 0.15
+    K_d = load_scenario(tmp_path / "scenario.toml").gains["K_d"]
+    assert len(K_d) == 7 and {len(row) for row in K_d} == {7}  # the full matrix, recorded
