@@ -226,9 +226,8 @@ def build(scenario: Scenario) -> Built:
     if is_custom(s.controller):
         defaults = {}  # a controller of one's own: its own __init__'s defaults
     elif s.controller in BASELINES:
-        case2 = PAPER_GAINS["case2"] if paper else default_gains("case2", estimate, q0)
-        defaults = baseline_gains(s.controller, estimate, q0, np.broadcast_to(
-            np.asarray(case2["K_d"], dtype=float), (true.n,)))
+        case2_K_d = PAPER_GAINS["case2"]["K_d"] if paper else None
+        defaults = baseline_gains(s.controller, estimate, q0, case2_K_d)
     elif paper:
         defaults = PAPER_GAINS[s.controller]
     else:
@@ -375,7 +374,7 @@ def run(scenario: Scenario, built=None):
     )
 
 
-def run_batch(scenarios, batch_size: int = 64) -> list:
+def run_batch(scenarios, batch_size: int = 64, *, with_plants: bool = False) -> list:
     """Simulate many scenarios, batched in lockstep where they can be; outcomes in order.
 
     Each outcome is what :func:`run` would return or raise for that scenario
@@ -384,10 +383,13 @@ def run_batch(scenarios, batch_size: int = 64) -> list:
     refused setting, an unreachable path).  Scenarios share a batch when they
     share the step, the length, the controller class and the dimensions, and
     (under realistic conditions) the control timing; a batch's rows give the
-    numbers of the unbatched runs (``tests/test_rollouts.py``).
+    numbers of the unbatched runs (``tests/test_rollouts.py``).  With
+    ``with_plants``, each outcome comes as ``(outcome, plant)``, the true robot it
+    ran on (None for a scenario that could not be built).
     """
     scenarios = list(scenarios)
     outcomes = [None] * len(scenarios)
+    plants = [None] * len(scenarios)
     groups = {}
     for i, scenario in enumerate(scenarios):
         try:
@@ -395,6 +397,7 @@ def run_batch(scenarios, batch_size: int = 64) -> list:
         except Exception as exc:  # noqa: BLE001 - this scenario's outcome, not the batch's
             outcomes[i] = exc
             continue
+        plants[i] = runnable.plant
         groups.setdefault((scenario.dt, scenario.duration), []).append((i, runnable, scenario))
     for (dt, duration), members in groups.items():
         done = simulate_many(
@@ -406,4 +409,4 @@ def run_batch(scenarios, batch_size: int = 64) -> list:
         )
         for (i, _, _), outcome in zip(members, done, strict=True):
             outcomes[i] = outcome
-    return outcomes
+    return list(zip(outcomes, plants, strict=True)) if with_plants else outcomes

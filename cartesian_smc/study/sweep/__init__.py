@@ -37,6 +37,12 @@ ripple_max_fraction the ripple's peak-to-peak over the joint's effort limit, lar
 chatters            that fraction exceeds ``metrics.CHATTERING_LIMIT_FRACTION`` (1 %)
 error_at_t_b_m      error norm at the TBG's deadline t_b (NaN for other controllers)
 control_energy_N2m2s  ∫ uᵀu dt
+min_position_margin_rad  smallest distance of any joint to its URDF position limits along the
+                    run (rad or m; < 0: outside; NaN: no joint has limits)
+max_speed_over_limit  largest peak |q̇_i| / velocity limit over joints (> 1: exceeded; NaN:
+                    no velocity limits)
+min_manipulability  smallest √det(J Jᵀ) of the task Jacobian at 50 samples of the run
+                    (:mod:`cartesian_smc.study.limit_metrics`, ``rows.ROW_SAMPLES``)
 meets_claim         the paper's claim for this controller holds (False for baselines; see
                     :func:`cartesian_smc.study.report.rule_table`: the error stays within
                     1 mm over the last third, for the TBG from t_b on)
@@ -51,10 +57,11 @@ computed them), and a different sweep is refused there.  Rows depend only on
 their scenario, so the table of an interrupted and resumed sweep equals that
 of an uninterrupted one.
 
-A folder is written by one sweep at a time: ``sweep.lock`` is locked while a
+A folder is written by one writer at a time: ``writer.lock`` is locked while a
 sweep runs (the lock dies with its process; the file is removed when the sweep
-ends), and a second sweep started on the same folder is refused with the
-holder's process id.  Neither ``sweep.lock`` nor ``rows.csv`` is opened
+ends), and a second sweep or a ``simulate`` run started on the same folder is
+refused with the holder's process id, as a sweep is while a run holds the
+folder (both take that lock).  Neither ``writer.lock`` nor ``rows.csv`` is opened
 through a link, or when it is a hard link to another file
 (:mod:`cartesian_smc.io.locks`, :func:`~cartesian_smc.io.files.open_append`).  Lines of
 
