@@ -1,7 +1,9 @@
 """Shared fixtures: the paper's arm, seeded random states, a meshcat server on loopback."""
 
 import contextlib
+import os
 import selectors
+import signal
 import socket
 import subprocess
 import sys
@@ -66,3 +68,25 @@ def meshcat_server():
     """A meshcat server shared by the tests (:func:`meshcat_server_process`); its ZMQ URL."""
     with meshcat_server_process() as (url, _):
         yield url
+
+
+@pytest.fixture
+def spawn():
+    """Start commands as ``subprocess.Popen`` does, each in its own process group.
+
+    Every group is killed at teardown, whether the test passed or not, so that a
+    failing assertion leaves no CLI, worker or meshcat server behind.
+    """
+    started = []
+
+    def start(command, **kwargs):
+        proc = subprocess.Popen(command, start_new_session=True, **kwargs)
+        started.append(proc)
+        return proc
+
+    yield start
+    for proc in started:
+        with contextlib.suppress(ProcessLookupError, PermissionError):
+            os.killpg(proc.pid, signal.SIGKILL)
+        with contextlib.suppress(subprocess.TimeoutExpired):
+            proc.wait(timeout=10)

@@ -2,6 +2,7 @@
 file (issue 21, items 3 and 5).  Real files and real subprocesses."""
 
 import json
+import signal
 import os
 import subprocess
 import sys
@@ -23,11 +24,8 @@ def _env():
     return {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
 
 
-def _simulate(out, *args, wait=True):
+def _simulate(out, *args):
     command = [*CLI, "simulate", "--controller", "tbg", "--out", str(out), *args]
-    if not wait:
-        return subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                                text=True, env=_env())
     return subprocess.run(command, capture_output=True, text=True, env=_env(), timeout=300)
 
 
@@ -70,8 +68,8 @@ def test_a_folder_held_by_another_process_is_refused_naming_it(tmp_path):
     assert not (tmp_path / "writer.lock").exists()
 
 
-def test_a_lock_left_by_a_killed_writer_is_taken_over(tmp_path):
-    holder = subprocess.Popen(
+def test_a_lock_left_by_a_killed_writer_is_taken_over(tmp_path, spawn):
+    holder = spawn(
         [sys.executable, "-c", "import sys, time; from cartesian_smc.io.locks import "
          "lock_folder; lock_folder(sys.argv[1], 'writer.lock'); print('held', flush=True); "
          "time.sleep(60)", str(tmp_path)], stdout=subprocess.PIPE, text=True, env=_env())
@@ -82,23 +80,26 @@ def test_a_lock_left_by_a_killed_writer_is_taken_over(tmp_path):
     lock_folder(tmp_path, "writer.lock").release()
 
 
-def test_two_simulate_runs_into_one_folder_leave_the_files_of_one(tmp_path):
-    """The first (γ_p = 20, 3 s: ~8 s here) holds the folder; the second (γ_p = 1) is
-    refused while it runs; every file left is the first's."""
-    first = _simulate(tmp_path, "--gamma-p", "20", "--duration", "3", wait=False)
+def test_two_simulate_runs_into_one_folder_leave_the_files_of_one(tmp_path, spawn):
+    """The first (γ_p = 20, 60 s) holds the folder; the second (γ_p = 1) is refused while
+    it runs; the first, interrupted, leaves its partial run, and every file left is its."""
+    command = [*CLI, "simulate", "--controller", "tbg", "--out", str(tmp_path),
+               "--gamma-p", "20", "--duration", "60"]
+    first = spawn(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=_env())
     deadline = time.monotonic() + 120
     while f"pid {first.pid}" not in _read(tmp_path / "writer.lock"):
         assert first.poll() is None and time.monotonic() < deadline, first.stderr.read()
         time.sleep(0.05)
     second = _simulate(tmp_path, "--gamma-p", "1", "--duration", "0.5")
     assert second.returncode == 2 and f"pid {first.pid}" in second.stderr, second.stderr
-    assert first.wait(timeout=300) == 0
+    first.send_signal(signal.SIGINT)
+    assert first.wait(timeout=120) == 130
     summary = json.loads((tmp_path / "summary.json").read_text())
     scenario = load_scenario(tmp_path / "scenario.toml")
-    recorded = Result.load(tmp_path / "tbg.npz").scenario
+    recorded = Result.load(tmp_path / "tbg.npz")
     assert summary["scenario"]["gains"]["gamma_p"] == 20.0
-    assert scenario.gains["gamma_p"] == 20.0 and recorded["gains"]["gamma_p"] == 20.0
-    assert np.isclose(summary["scenario"]["duration"], 3.0)
+    assert scenario.gains["gamma_p"] == 20.0 and recorded.scenario["gains"]["gamma_p"] == 20.0
+    assert recorded.status == "stopped" and np.isclose(summary["scenario"]["duration"], 60.0)
 
 
 def _read(path: Path) -> str:

@@ -385,8 +385,8 @@ def _sweep_cli(out, *extra):
 
 
 @pytest.mark.slow
-def test_two_sweeps_started_on_one_folder_never_duplicate_a_row(tmp_path):
-    first = subprocess.Popen(_sweep_cli(tmp_path), stderr=subprocess.PIPE, text=True)
+def test_two_sweeps_started_on_one_folder_never_duplicate_a_row(tmp_path, spawn):
+    first = spawn(_sweep_cli(tmp_path), stderr=subprocess.PIPE, text=True)
     time.sleep(0.3)
     second = subprocess.run(_sweep_cli(tmp_path), capture_output=True, text=True, timeout=120)
     first.communicate(timeout=120)
@@ -406,9 +406,9 @@ def test_a_scheduler_address_must_look_like_one(tmp_path, capsys):
 
 
 @pytest.mark.slow
-def test_a_server_that_is_not_a_dask_scheduler_is_named_within_the_timeout(tmp_path):
+def test_a_server_that_is_not_a_dask_scheduler_is_named_within_the_timeout(tmp_path, spawn):
     pytest.importorskip("dask.distributed")
-    server = subprocess.Popen([sys.executable, "-m", "http.server", "0", "--bind", "127.0.0.1"],
+    server = spawn([sys.executable, "-m", "http.server", "0", "--bind", "127.0.0.1"],
                               stdout=subprocess.PIPE, text=True, cwd=tmp_path)
     try:
         line = server.stdout.readline()  # "Serving HTTP on 127.0.0.1 port N ..."
@@ -434,9 +434,9 @@ def _wait_for(predicate, timeout: float) -> bool:
 
 
 @pytest.mark.slow
-def test_ctrl_c_on_simulate_keeps_the_partial_run_and_exits_130(tmp_path):
+def test_ctrl_c_on_simulate_keeps_the_partial_run_and_exits_130(tmp_path, spawn):
     out = tmp_path / "run"
-    proc = subprocess.Popen(
+    proc = spawn(
         [*CLI, "simulate", "--controller", "case1", "--duration", "60", "--out", str(out)],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
@@ -453,11 +453,11 @@ def test_ctrl_c_on_simulate_keeps_the_partial_run_and_exits_130(tmp_path):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
-def test_interrupting_a_sweep_leaves_no_worker_and_keeps_its_rows(tmp_path, sig, code):
+def test_interrupting_a_sweep_leaves_no_worker_and_keeps_its_rows(tmp_path, sig, code, spawn):
     command = _sweep_cli(tmp_path)
     command[command.index("--workers") + 1] = "2"
     command[command.index("param_error=-0.9:0.9:10")] = "param_error=-0.9:0.9:40"
-    proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = spawn(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     assert _wait_for(lambda: len(_children(proc.pid)) >= 2, 30)
     rows = tmp_path / "rows.csv"
     assert _wait_for(lambda: rows.exists() and len(rows.read_text().splitlines()) > 2, 60)
@@ -474,9 +474,9 @@ def test_interrupting_a_sweep_leaves_no_worker_and_keeps_its_rows(tmp_path, sig,
 
 
 @pytest.mark.slow
-def test_a_view_whose_meshcat_server_dies_says_so_instead_of_waiting(tmp_path):
+def test_a_view_whose_meshcat_server_dies_says_so_instead_of_waiting(tmp_path, spawn):
     result = simulate_short(tmp_path)
-    proc = subprocess.Popen([*CLI, "view", str(result)], stdout=subprocess.PIPE,
+    proc = spawn([*CLI, "view", str(result)], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     try:
         lines = [proc.stdout.readline() for _ in range(5)]
@@ -493,7 +493,7 @@ def test_a_view_whose_meshcat_server_dies_says_so_instead_of_waiting(tmp_path):
 
 
 @pytest.mark.slow
-def test_sigterm_taken_by_another_thread_stops_a_sweep_before_its_batch_ends(tmp_path):
+def test_sigterm_taken_by_another_thread_stops_a_sweep_before_its_batch_ends(tmp_path, spawn):
     # The parent waits for a batch that takes about a minute; a SIGTERM handed to one of its
     # other threads is handled within one slice of the wait (processes.finished), not when
     # the batch ends.
@@ -501,7 +501,7 @@ def test_sigterm_taken_by_another_thread_stops_a_sweep_before_its_batch_ends(tmp
     command[command.index("--workers") + 1] = "2"
     command[command.index("param_error=-0.9:0.9:10")] = "param_error=-0.9:0.9:2"
     command[command.index("--duration") + 1] = "600"
-    proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = spawn(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         assert _wait_for(lambda: len(_children(proc.pid)) >= 2, 30)
         time.sleep(1.0)  # into the batches
@@ -519,8 +519,8 @@ def test_sigterm_taken_by_another_thread_stops_a_sweep_before_its_batch_ends(tmp
 
 
 @pytest.mark.slow
-def test_sigkill_of_reproduce_leaves_no_pool_worker(tmp_path):
-    proc = subprocess.Popen([*CLI, "reproduce", "--no-animations", "--out", str(tmp_path)],
+def test_sigkill_of_reproduce_leaves_no_pool_worker(tmp_path, spawn):
+    proc = spawn([*CLI, "reproduce", "--no-animations", "--out", str(tmp_path)],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     assert _wait_for(lambda: len(_children(proc.pid)) >= 2, 60)
     workers = _children(proc.pid)
@@ -531,11 +531,11 @@ def test_sigkill_of_reproduce_leaves_no_pool_worker(tmp_path):
 
 
 @pytest.mark.slow
-def test_a_killed_local_worker_stops_the_sweep_with_its_rows_kept(tmp_path):
+def test_a_killed_local_worker_stops_the_sweep_with_its_rows_kept(tmp_path, spawn):
     command = _sweep_cli(tmp_path)
     command[command.index("--workers") + 1] = "2"
     command[command.index("param_error=-0.9:0.9:10")] = "param_error=-0.9:0.9:40"
-    proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = spawn(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     rows = tmp_path / "rows.csv"
     assert _wait_for(lambda: rows.exists() and len(rows.read_text().splitlines()) > 2, 60)
     os.kill(_children(proc.pid)[0], signal.SIGKILL)
@@ -546,9 +546,9 @@ def test_a_killed_local_worker_stops_the_sweep_with_its_rows_kept(tmp_path):
 
 
 @pytest.mark.slow
-def test_sigterm_of_a_live_view_leaves_no_meshcat_server(tmp_path):
+def test_sigterm_of_a_live_view_leaves_no_meshcat_server(tmp_path, spawn):
     result = simulate_short(tmp_path)
-    proc = subprocess.Popen([*CLI, "view", str(result)], stdout=subprocess.PIPE,
+    proc = spawn([*CLI, "view", str(result)], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     assert proc.stdout.readline().startswith("robot 'planar_2dof'")  # the robot drawn
     assert proc.stdout.readline().startswith("You can open")  # meshcat started its server
@@ -572,20 +572,20 @@ def _threads_taking(pid: int, sig: int) -> list:
 
 
 @pytest.mark.slow
-def test_sigterm_taken_by_another_thread_still_stops_a_view_waiting_for_a_browser(tmp_path):
+def test_sigterm_taken_by_another_thread_still_stops_a_view_waiting_for_a_browser(tmp_path, spawn):
     # Linux may hand a process's SIGTERM to any thread that does not block it (NumPy's BLAS
     # threads do not); signalling such a thread directly makes that case certain.  Before
     # the sliced wait (viewer_window) the main thread stayed in meshcat's recv for good.
     result = simulate_short(tmp_path)
-    proc = subprocess.Popen([*CLI, "view", str(result)], stdout=subprocess.PIPE,
+    proc = spawn([*CLI, "view", str(result)], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
-    for _ in range(5):  # the robot drawn, meshcat's two lines, then ours; the last one is
-        line = proc.stdout.readline()  # printed just before the wait for a browser
-    assert line.startswith("waiting for a browser"), line
-    others = _threads_taking(proc.pid, signal.SIGTERM)
-    assert others, "no other thread takes SIGTERM: this test would prove nothing"
-    os.kill(others[0], signal.SIGTERM)
     try:
+        for _ in range(5):  # the robot drawn, meshcat's two lines, then ours; the last one
+            line = proc.stdout.readline()  # is printed just before the wait for a browser
+        assert line.startswith("waiting for a browser"), line
+        others = _threads_taking(proc.pid, signal.SIGTERM)
+        assert others, "no other thread takes SIGTERM: this test would prove nothing"
+        os.kill(others[0], signal.SIGTERM)
         _, err = proc.communicate(timeout=30)
     finally:  # a failure leaves no process behind: SIGTERM the main thread, then kill
         if proc.poll() is None:

@@ -110,10 +110,10 @@ def _gone(pid: int) -> bool:
 
 
 @pytest.mark.slow
-def test_sigkill_of_a_live_view_leaves_no_meshcat_server_running(tmp_path):
+def test_sigkill_of_a_live_view_leaves_no_meshcat_server_running(tmp_path, spawn):
     assert main(["simulate", "--controller", "case2", "--duration", "0.1",
                  "--out", str(tmp_path)]) == 0
-    proc = subprocess.Popen([sys.executable, "-m", "cartesian_smc.cli", "view",
+    proc = spawn([sys.executable, "-m", "cartesian_smc.cli", "view",
                              str(tmp_path / "case2.npz")], stdout=subprocess.PIPE,
                             stderr=subprocess.DEVNULL, text=True)
     servers = []

@@ -141,9 +141,9 @@ def _rows(path):
     return max(0, len(path.read_text().splitlines()) - 1) if path.exists() else 0
 
 
-def test_sweep_killed_half_way_and_rerun_gives_the_uninterrupted_table(tmp_path):
+def test_sweep_killed_half_way_and_rerun_gives_the_uninterrupted_table(tmp_path, spawn):
     killed = tmp_path / "killed"
-    proc = subprocess.Popen(_sweep_command(killed), stdout=subprocess.DEVNULL)
+    proc = spawn(_sweep_command(killed), stdout=subprocess.DEVNULL)
     deadline = time.monotonic() + 120
     while _rows(killed / "rows.csv") < 4 and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.05)
