@@ -2,8 +2,8 @@
 file (issue 21, items 3 and 5).  Real files and real subprocesses."""
 
 import json
-import signal
 import os
+import signal
 import subprocess
 import sys
 import time
