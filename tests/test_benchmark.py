@@ -1,6 +1,7 @@
 """The benchmark: a fair protocol (same search and budget, disjoint seeds), its files, its rows."""
 
 import json
+import textwrap
 
 import numpy as np
 import pandas as pd
@@ -8,6 +9,7 @@ import pytest
 
 from cartesian_smc.cli import main
 from cartesian_smc.control.gain_space import Gain, resolve
+from cartesian_smc.io.markup import markdown_text
 from cartesian_smc.study.benchmark.protocol import (
     TUNING_SEED0,
     Protocol,
@@ -156,3 +158,80 @@ def test_benchmark_and_compare_take_the_task_of_a_scenario_file(tmp_path):
     table = pd.read_csv(tmp_path / "c" / "compare.csv")
     # the file's gravity reading only (the default would run both), its line tracked
     assert list(table["gravity"]) == ["normal", "normal"] and (table["status"] == "complete").all()
+
+
+#: A computed-torque law of one's own, tunable (a gain space) and not (none).
+OWN = textwrap.dedent(
+    '''
+    import numpy as np
+
+    from cartesian_smc.control.gain_space import Gain
+
+    class ComputedTorque:
+        name = "computed_torque"
+        state_labels = []
+        knows = "estimated kinematics and dynamics; measures q, q̇, x, ẋ"
+        gain_space = (Gain("K_p", 10.0, 1e3, unit="1/s²"), Gain("K_v", 1.0, 100.0, unit="1/s"))
+
+        def __init__(self, estimate, trajectory, K_p=400.0, K_v=40.0):
+            self.estimate, self.trajectory = estimate, trajectory
+            self.K_p, self.K_v = K_p, K_v
+
+        def initial_state(self, q, v, x, xdot):
+            return np.zeros(0)
+
+        def torque(self, t, q, v, x, xdot, z):
+            x_d, xdot_d, xddot_d = self.trajectory(t)
+            a = xddot_d - self.K_v * (xdot - xdot_d) - self.K_p * (x - x_d)
+            J, J_dot = self.estimate.jacobian(q), self.estimate.jacobian_dot(q, v)
+            return self.estimate.rnea(q, v, np.linalg.solve(J, a - J_dot @ v)), np.zeros(0)
+
+    class Untuned(ComputedTorque):
+        gain_space = ()
+
+    class Misnamed(ComputedTorque):
+        gain_space = (Gain("K_d", 1.0, 10.0),)
+    '''
+)
+
+
+@pytest.fixture
+def own(tmp_path, monkeypatch):
+    """The module ``own_bench_law`` on the path (of this process and its forked workers)."""
+    (tmp_path / "own_bench_law.py").write_text(OWN)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    return "own_bench_law"
+
+
+def test_a_controller_of_ones_own_is_tuned_and_ranked_beside_a_builtin_on_two_workers(own,
+                                                                                      tmp_path):
+    mine = f"{own}:ComputedTorque"
+    protocol = Protocol(controllers=(mine, "osc"), budget=4, trials_per_round=2,
+                        tuning_cases=2, levels=(0.0, 0.5), seeds=1, perturbations=("noise",),
+                        duration=0.5)
+    table = run_benchmark(protocol, tmp_path / "b", workers=2, costs=False)
+    assert set(table["controller"]) == {mine, "osc"} and set(table["source"]) == {"tuned"}
+    runs = pd.read_csv(tmp_path / "b" / "runs.csv")
+    assert runs.groupby(["phase", "controller"]).size()[("tuning", mine)] == protocol.budget
+    assert (runs[runs["controller"] == mine]["status"] == "complete").all()
+    gains = json.loads((tmp_path / "b" / "gains.json").read_text())["paper"][mine]
+    assert [g["name"] for g in gains["gain_space"]] == ["K_p", "K_v"]
+    assert len(gains["history"]) == protocol.trials
+    md = (tmp_path / "b" / "leaderboard.md").read_text()
+    assert f"| {markdown_text(mine)} | tuned |" in md and "dynamics; measures q, q̇" in md
+
+
+@pytest.mark.parametrize(("name", "message"), [
+    ("Untuned", "'own_bench_law:Untuned' declares no gain space to tune: give Untuned a class "
+                "attribute gain_space"),
+    ("Misnamed", r"gain_space names ['K_d'], which Misnamed(estimate, trajectory, **gains) "
+                 r"does not take (it takes ['K_p', 'K_v'])"),
+    ("Missing", "module 'own_bench_law' has no class 'Missing'"),
+])
+def test_a_controller_of_ones_own_the_search_cannot_tune_is_refused_in_one_line(
+        own, name, message, tmp_path, capsys):
+    code = main(["benchmark", "--controllers", "osc", f"{own}:{name}", "--quick",
+                 "--no-progress", "--out", str(tmp_path / "b")])
+    err = capsys.readouterr().err
+    assert code != 0 and err.count("\n") == 1 and message in err
+    assert not (tmp_path / "b").exists()  # refused before anything ran

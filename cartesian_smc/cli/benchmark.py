@@ -27,7 +27,8 @@ def add_parser(subparsers) -> None:
     bench.add_argument(
         "--controllers", nargs="+", default=["all"], metavar="NAME",
         help="controllers, or all (default): case1 case2 tbg osc jt_pd smc_bl "
-        "adaptive_jacobian joint_pd",
+        "adaptive_jacobian joint_pd; a controller of your own as package.module:Class, "
+        "tuned from the gain_space its class declares",
     )
     add_scenario(bench, "its task (robot, trajectory, start, gravity, ...), step and length; "
                  "its controller, gains, errors and conditions are the benchmark's")
@@ -54,7 +55,9 @@ def protocol_of(args):
     from ..study.benchmark.protocol import Protocol
     from ..study.scenario import ALL_CONTROLLERS
 
-    controllers = ALL_CONTROLLERS if args.controllers == ["all"] else tuple(args.controllers)
+    controllers = tuple(dict.fromkeys(
+        c for name in args.controllers for c in (ALL_CONTROLLERS if name == "all" else (name,))
+    ))
     settings = {"controllers": controllers, "robots": tuple(args.robot)}
     base = task_fields(args)
     fields = scenario_fields(args)

@@ -15,6 +15,14 @@ perturbation family says otherwise.
 
 Evaluation seeds lie below :data:`TUNING_SEED0`, tuning seeds at or above it:
 no held-out case is seen by the search (:meth:`Protocol.check`).
+
+A controller of one's own is named ``"package.module:Class"``
+(:mod:`cartesian_smc.control.protocol`) and is tuned like the built-ins, from
+the ``gain_space`` its class declares (:mod:`cartesian_smc.control.gain_space`)
+and described by its ``knows`` line.  A class without a gain space is refused
+(:func:`check_tunable`), not ranked at its own gains: every row of the
+leaderboard is tuned by the same search, except the paper's published Table 2
+gains, which are labelled so.
 """
 
 from __future__ import annotations
@@ -31,6 +39,8 @@ from ...control import (
     TimeBaseGenerator,
     TransposePD,
 )
+from ...control.gain_space import Gain
+from ...control.protocol import ControllerProtocolError, controller_class, gain_names, is_custom
 from ..scenario import ALL_CONTROLLERS, Scenario
 
 __all__ = [
@@ -40,6 +50,7 @@ __all__ = [
     "TUNING_SEED0",
     "CLASSES",
     "gain_space",
+    "check_tunable",
     "knows",
     "tuning_cases",
     "evaluation_cases",
@@ -70,18 +81,57 @@ PERTURBATIONS = {
 }
 
 
+def _class(controller: str):
+    """The class of a built-in name or of a ``module:Class`` (imported)."""
+    return controller_class(controller) if is_custom(controller) else CLASSES[controller]
+
+
 def gain_space(controller: str) -> tuple:
     """The searched gains of a controller name (the TBG: Case 2's with its α floor and t_b)."""
-    space = CLASSES[controller].gain_space
+    space = tuple(_class(controller).gain_space)
     if controller != "tbg":
         return space
     extra = {g.name: g for g in TimeBaseGenerator.gain_space}
     return tuple(extra.pop(g.name, g) for g in space) + tuple(extra.values())
 
 
+def check_tunable(controller: str) -> None:
+    """Refuse a controller of one's own that the search cannot tune, in one line.
+
+    Raises
+    ------
+    ControllerProtocolError
+        The class cannot be imported, declares no ``gain_space``, or declares
+        entries that are not :class:`~cartesian_smc.control.gain_space.Gain`
+        or name gains its ``__init__`` does not take (all named).
+    """
+    cls = controller_class(controller)
+    space = getattr(cls, "gain_space", ())
+    if not isinstance(space, (tuple, list)) or not space:
+        raise ControllerProtocolError(
+            f"controller {controller!r} declares no gain space to tune: give {cls.__name__} a "
+            "class attribute gain_space = (Gain('K_p', 1.0, 1e3), ...) of "
+            "cartesian_smc.control.gain_space.Gain, one per gain its __init__ takes"
+        )
+    bad = [g for g in space if not isinstance(g, Gain)]
+    if bad:
+        raise ControllerProtocolError(
+            f"controller {controller!r}: gain_space entries must be "
+            f"cartesian_smc.control.gain_space.Gain, got {bad!r}"
+        )
+    names = gain_names(cls)
+    unknown = sorted(g.name for g in space if names is not None and g.name not in names)
+    if unknown:
+        raise ControllerProtocolError(
+            f"controller {controller!r}: its gain_space names {unknown}, which "
+            f"{cls.__name__}(estimate, trajectory, **gains) does not take (it takes "
+            f"{sorted(names)})"
+        )
+
+
 def knows(controller: str) -> str:
-    """What the controller knows and measures (its class's ``knows``)."""
-    return CLASSES[controller].knows
+    """What the controller knows and measures (its class's ``knows``, or that it says nothing)."""
+    return getattr(_class(controller), "knows", "") or "not stated (its class has no knows)"
 
 
 @dataclass(frozen=True)
@@ -117,7 +167,9 @@ class Protocol:
     Attributes
     ----------
     robots, controllers : tuple of str
-        What is benchmarked.
+        What is benchmarked: robot names or URDF files; controller names of
+        :data:`~..scenario.ALL_CONTROLLERS` or ``"package.module:Class"`` with a
+        ``gain_space`` (:func:`check_tunable`).
     budget : int
         Closed-loop runs of the search per controller and robot (trials × tuning cases).
     trials_per_round : int
@@ -187,9 +239,13 @@ class Protocol:
             Naming the setting and its value.
         """
         unknown = sorted(set(self.controllers) - set(ALL_CONTROLLERS))
-        if unknown or not self.controllers:
-            raise ValueError(f"controllers must be among {ALL_CONTROLLERS}, got "
-                             f"{list(self.controllers)}")
+        if any(not is_custom(c) for c in unknown) or not self.controllers:
+            raise ValueError(f"controllers must be among {ALL_CONTROLLERS} or "
+                             f"package.module:Class, got {list(self.controllers)}")
+        if len(set(self.controllers)) != len(self.controllers):
+            raise ValueError(f"controllers are named twice: {list(self.controllers)}")
+        for controller in unknown:
+            check_tunable(controller)
         if not self.robots:
             raise ValueError("give at least one robot")
         for name in ("trials_per_round", "tuning_cases", "seeds"):

@@ -26,10 +26,11 @@ the same trials when told the same values) and runs only what is missing.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from ...control.gain_space import resolve
+from ...control.protocol import is_custom
 from ..building import build
 from ..sweep import Point, sweep
 from .protocol import case_scenario, gain_space, tuning_cases
@@ -49,7 +50,12 @@ def run_error(row) -> float:
 
 
 class Estimates:
-    """The estimated robot and q0 of each (robot, controller, case), built once."""
+    """The estimated robot and q0 of each (robot, controller, case), built once.
+
+    Every controller but Case 1 (given the exact kinematics) is given the same
+    estimate of a case; a controller of one's own (``module:Class``), which
+    need not keep its estimate as an attribute, reads it from OSC's.
+    """
 
     def __init__(self):
         self._cache = {}
@@ -59,6 +65,8 @@ class Estimates:
         key = (scenario.robot, kind, scenario.dynamic_error, scenario.random_error,
                scenario.seed, repr(scenario.as_dict().get("task")))
         if key not in self._cache:
+            if is_custom(scenario.controller):
+                scenario = replace(scenario, controller="osc", gains={})
             built = build(scenario)
             controller = built[1]
             self._cache[key] = (getattr(controller, "estimate", None) or controller.model,
