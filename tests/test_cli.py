@@ -4,6 +4,7 @@ import json
 import re
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from cartesian_smc.cli import main
@@ -191,3 +192,12 @@ def test_reproduce_end_to_end(tmp_path, capsys):
     assert _is_png(tmp_path / "studies" / "kd_gamma_p.png")
     assert check_verdicts_follow_the_rule_table(report) == 16
     assert len(summary["kd_gamma_p"]) == 24
+    # the comparison is the benchmark's (its report protocol), pointing to the full one's
+    section = report.split("## Compared with the baselines")[1].split("\n## ")[0]
+    assert "**report protocol** (`Protocol.report()`" in section
+    assert "benchmarks/results/benchmark/leaderboard.md" in section
+    assert "### Benchmark: every controller tuned by the same search" in section
+    assert "4 trials × 2 tuning cases = 8 closed-loop runs" in section
+    board = pd.read_csv(tmp_path / "benchmark" / "leaderboard.csv")
+    assert len(board) == 8 + 3 and (board["peak_over_limit"] <= 1.0 + 1e-12).all()
+    assert set(board["source"]) == {"tuned", "Table 2"} and "| 11 | " in section

@@ -14,8 +14,11 @@ readings, with equal weight); the report's text in
   report rests on: Γ of Case 1, γ_p of Case 2 and the TBG (also at dt/2),
   seeded per-parameter errors and the uniform parameter error, each under both
   readings; and ``kd_gamma_p.png``, the K_d × γ_p study of Case 2;
-* ``compare/`` — the paper's controllers beside the baselines on the same runs
-  (:mod:`cartesian_smc.study.compare`), under both readings at +95% error;
+* ``benchmark/`` — the paper's controllers beside the baselines, every one
+  tuned by the same search and scored on held-out errors with the actuators
+  saturated: the benchmark's report protocol
+  (:meth:`~cartesian_smc.study.benchmark.protocol.Protocol.report`, a
+  miniature; the full protocol's leaderboard is committed in the repository);
 * ``summary.json`` (strict JSON) and ``report.md``.
 
 Every run whose ripple the report states is also run at dt/2.  With
@@ -216,9 +219,9 @@ def reproduce(
         Write a standalone HTML animation (meshcat) of each run.
     robustness : bool, optional
         Run the studies (``studies/``, resumable): Γ, γ_p, K_d × γ_p, seeded
-        per-parameter errors and the uniform parameter error, and the comparison
-        with the baselines.  Without them the report says which of its sections
-        were not run.
+        per-parameter errors and the uniform parameter error, and the benchmark
+        of every controller (its report protocol).  Without them the report says
+        which of its sections were not run.
     workers : int, optional
         Processes for the simulations and the drawings.
     log : callable, optional
@@ -231,18 +234,16 @@ def reproduce(
     list of Path
         The files written.
     """
-    from .compare import compare, compare_points
-    from .scenario import ALL_CONTROLLERS
+    from .benchmark.protocol import Protocol
+    from .benchmark.runner import run_benchmark
     from .sweep import check_folder, sweep
 
     check_workers(workers)  # before a folder is made
     out = output_folder(out)
-    studies = comparisons = None
+    studies = None
     if robustness:  # refuse another sweep's folders before any work
         studies = study_points()
-        comparisons = compare_points(("paper",), ALL_CONTROLLERS, (0.95,), tuple(READINGS))
         check_folder(studies, out / "studies")
-        check_folder(comparisons, out / "compare" / "runs")
     written, timing = [], {}
     inputs = ReportInputs(animations=animations)
     with _pool(workers) as pool:
@@ -290,13 +291,15 @@ def reproduce(
                                                [inputs.kd_rows], None)])
             timing["kd_study_s"] = time.perf_counter() - start
             start = time.perf_counter()
-            log(f"comparing the {len(ALL_CONTROLLERS)} controllers: {len(comparisons)} runs ...")
-            inputs.comparison = compare(
-                comparisons, out / "compare", workers=workers, costs=False, pool=pool
-            )
-            written += [out / "compare" / name for name in ("compare.csv", "compare.md",
-                                                           "compare.png")]
-            timing["compare_s"] = time.perf_counter() - start
+            protocol = Protocol.report()
+            log(f"benchmarking the {len(protocol.controllers)} controllers (the report "
+                f"protocol) into {out / 'benchmark'} ...")
+            run_benchmark(protocol, out / "benchmark", workers=workers, pool=pool, costs=False)
+            inputs.benchmark = out / "benchmark"
+            written += [out / "benchmark" / name for name in (
+                "leaderboard.md", "leaderboard.csv", "runs.csv", "gains.json", "benchmark.json",
+                "error_vs_level_paper.png", "robustness_paper.png")]
+            timing["benchmark_s"] = time.perf_counter() - start
         if ambiguities:
             start = time.perf_counter()
             inputs.ambiguity_rows = _ambiguity_study(workers, pool, log)

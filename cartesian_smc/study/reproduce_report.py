@@ -20,8 +20,9 @@ class ReportInputs:
     ``results``/``fine``/``scenarios`` are keyed (run, reading), ``fine`` at dt/2;
     ``summary`` by "run_reading"; ``diagnostics`` (run, reading) → (sliding
     diagnostics, duration s); ``frame`` the studies' sweep table; ``kd_rows``
-    from :func:`~.reproduce_studies.kd_rows`; ``comparison`` the baselines'
-    table; ``ambiguity_rows`` (label, claims with Table 2's gains, tuned).
+    from :func:`~.reproduce_studies.kd_rows`; ``benchmark`` the folder of the
+    benchmark (its report protocol); ``ambiguity_rows`` (label, claims with Table 2's
+    gains, tuned).
     """
 
     animations: bool = True
@@ -32,7 +33,7 @@ class ReportInputs:
     diagnostics: dict = field(default_factory=dict)
     frame: object = None
     kd_rows: dict | None = None
-    comparison: object = None
+    benchmark: object = None
     ambiguity_rows: list | None = None
 
 
@@ -140,45 +141,33 @@ def _metrics(summary) -> list:
     return lines
 
 
-def _comparison(frame) -> list:
-    """The report's section on the baselines: one ranked table per gravity reading."""
-    from .compare import ranked_table
+def _benchmark(folder) -> list:
+    """The report's section on the baselines: the leaderboard of ``reproduce``'s benchmark."""
+    from .benchmark.runner import leaderboard_section
 
-    lines = [
-        "The paper's three controllers beside five baselines on the paper's experiment "
-        "(Table 1 arm, the circle, +95% uniform error on every parameter the controller "
-        "uses): operational-space control (Khatib 1987), Jacobian-transpose PD with "
-        "gravity compensation (Takegaki and Arimoto 1981), a boundary-layer sliding mode "
-        "(Slotine and Li 1991), adaptive Jacobian tracking (Cheah, Liu and Slotine 2006) "
-        "and joint PD on an IK-resolved reference. Every baseline gets the closed-loop "
-        "bandwidth of Case 2 (30 rad/s) by one rule (`baseline_gains`), nothing tuned; "
-        "all of them, like Case 2, know only the estimated robot (`compare/compare.md`, "
-        "`compare/compare.png`; `cartesian-smc compare` runs more error levels, robots and "
-        "the controllers' cost). The ripple of these runs is measured at dt only, so it is "
-        "left to `compare/compare.md` and not stated here.",
+    return [
+        "The paper's three controllers beside five baselines: operational-space control "
+        "(Khatib 1987), Jacobian-transpose PD with gravity compensation (Takegaki and Arimoto "
+        "1981), a boundary-layer sliding mode (Slotine and Li 1991), adaptive Jacobian "
+        "tracking (Cheah, Liu and Slotine 2006) and joint PD on an IK-resolved reference. "
+        "They are compared by `cartesian-smc benchmark`: every controller's gains searched "
+        "by the same seeded search with the same budget, scored on held-out per-parameter "
+        "errors with the actuators saturated at the URDF's effort limits, gravity in the "
+        "plane (the library's default reading) only. `reproduce` runs its **report "
+        "protocol** (`Protocol.report()`: 4 trials × 2 tuning cases per controller, 4 "
+        "held-out cases), a miniature that fits in `reproduce`: the quick protocol would "
+        "hold 348 runs, this one 108. Its search is too short to rank the controllers; the "
+        "ranking is the full protocol's (32 trials × 8 tuning cases per controller, 20 "
+        "held-out seeds per level, four perturbation families), committed in the "
+        "repository as `benchmarks/results/benchmark/leaderboard.md` with its wall time "
+        "and rerun by `cartesian-smc benchmark --robot paper --controllers all --out DIR`. "
+        "This run's files are in `benchmark/` (`runs.csv`: every run, repeatable by "
+        "`cartesian-smc simulate --scenario`).",
+        "",
+        leaderboard_section(folder, heading="###"),
+        "![error against level](benchmark/error_vs_level_paper.png)",
         "",
     ]
-    for line in ranked_table(frame)[4:]:
-        if line.startswith("|"):  # neither the ripple (dt only) nor the cost (not timed)
-            line = line.rsplit("|", 3)[0] + "|"
-        lines.append(line.replace("## paper, ", "### "))
-    lines += ["Said plainly, from the tables above:", ""]
-    for reading, rows in frame.groupby("gravity", sort=False):
-        done = rows[rows["status"] == "complete"].sort_values("rms_error_m")
-        order = list(done["controller"])
-        best = done.iloc[0]
-        over = done[done["peak_over_limit"] > 1]["controller"].tolist()
-        low = done.sort_values("peak_torque_max_Nm")["controller"].tolist()[:2]
-        ranks = ", ".join(
-            f"{c} {order.index(c) + 1}" for c in ("case1", "case2", "tbg") if c in order
-        )
-        lines.append(
-            f"- {READINGS.get(reading, reading)}: the smallest error is {best['controller']}'s "
-            f"({format_mm(best['rms_error_m'])}); the paper's controllers rank {ranks} of "
-            f"{len(order)}; {len(over)} of {len(order)} exceed the assumed effort limits "
-            f"({', '.join(over) or 'none'}); the smallest peak torques are {' and '.join(low)}'s."
-        )
-    return lines
 
 
 def _run_and_reading(key: str):
@@ -350,9 +339,8 @@ def render_report(inputs: ReportInputs) -> str:
     lines += ["## Actuator limits", "", *_limits(inputs.summary), "",
               "## Metrics of every run", "", *_metrics(inputs.summary), "",
               "## Compared with the baselines", ""]
-    lines += _comparison(inputs.comparison) if inputs.comparison is not None else not_run
-    lines += ["", "![compare](compare/compare.png)" if inputs.comparison is not None else "",
-              "", "## Robustness: the uniform parameter error over which each claim holds", ""]
+    lines += _benchmark(inputs.benchmark) if inputs.benchmark is not None else not_run
+    lines += ["", "## Robustness: the uniform parameter error over which each claim holds", ""]
     if frame is None:
         lines += not_run
     else:

@@ -119,6 +119,17 @@ def _mm(value: float) -> str:
     return f"{value:.3g}"
 
 
+def _families(protocol) -> str:
+    if not protocol.perturbations:
+        return "and no perturbation family"
+    return (f"and one perturbation family at a time ({', '.join(protocol.perturbations)}) at "
+            f"{protocol.perturbation_level:.0%}")
+
+
+def _cost(value: float) -> str:
+    return f"{value:.3g}" if math.isfinite(value) else "not timed"
+
+
 def render(table, protocol, times: dict | None = None, heading: str = "#",
            computed: int | None = None) -> list:
     """Markdown lines of the leaderboard: the protocol, then per robot the ranked rows.
@@ -138,8 +149,7 @@ def render(table, protocol, times: dict | None = None, heading: str = "#",
         "closed-loop runs per controller and robot, on per-parameter random errors at the "
         f"levels {', '.join(f'{e:.0%}' for e in protocol.levels)} with seeds ≥ 10000; "
         f"held out: each level × {protocol.seeds} seeds (seeds 0–{protocol.seeds - 1}; level "
-        "0 once), the uniform ±95 % error, and one perturbation family at a time "
-        f"({', '.join(protocol.perturbations)}) at {protocol.perturbation_level:.0%}. "
+        f"0 once), the uniform ±95 % error, {_families(protocol)}. "
         "Every run saturates the actuators at the URDF's effort limits. Objective and "
         "score: RMS task error over the last third; a run that fails or chatters "
         "(the report's measure, `cartesian_smc.study.metrics.chattering`) is a failure. Success: "
@@ -168,7 +178,7 @@ def render(table, protocol, times: dict | None = None, heading: str = "#",
                 f" | {r['robustness']:.2f} | {_mm(r['median_rms_mm'])} "
                 f"[{_mm(r['ci_low_mm'])}, {_mm(r['ci_high_mm'])}] | {r['success_rate']:.0%} | "
                 f"{r['peak_over_limit']:.2f} ({r['runs_at_limit']:.0%}) | "
-                f"{r['ripple_median']:.2%} | {r['cost_us']:.3g} | {markdown_text(r['knows'])} |"
+                f"{r['ripple_median']:.2%} | {_cost(r['cost_us'])} | {markdown_text(r['knows'])} |"
             )
         lines += [
             "",

@@ -55,7 +55,8 @@ def _safe(name: str) -> str:
     return "".join(c if c.isalnum() or c in "-_" else "_" for c in name)
 
 
-def run_benchmark(protocol, out, *, workers=None, scheduler=None, progress=False, costs=True):
+def run_benchmark(protocol, out, *, workers=None, scheduler=None, progress=False, costs=True,
+                  pool=None):
     """Tune, evaluate and rank every controller of ``protocol``; write ``out`` (module docstring).
 
     Parameters
@@ -72,6 +73,9 @@ def run_benchmark(protocol, out, *, workers=None, scheduler=None, progress=False
         Progress bars on stderr.
     costs : bool
         Time each controller's evaluation (:func:`~..compare.controller_costs`).
+    pool : concurrent.futures.Executor, optional
+        A worker pool of one's own to run the sweeps in (``reproduce``'s); default:
+        one of ``workers`` processes for this call (none with ``scheduler``).
 
     Returns
     -------
@@ -86,7 +90,8 @@ def run_benchmark(protocol, out, *, workers=None, scheduler=None, progress=False
     found = _rows_done(out / "work")
     start = time.perf_counter()
     with contextlib.ExitStack() as stack:
-        pool = None if scheduler else stack.enter_context(worker_pool(workers))
+        if pool is None and not scheduler:
+            pool = stack.enter_context(worker_pool(workers))
         searches, rounds = tune(protocol, out / "work" / "tuning", workers=workers, pool=pool,
                                 scheduler=scheduler, progress=progress)
         times["tuning"] = time.perf_counter() - start
