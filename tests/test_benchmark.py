@@ -10,9 +10,13 @@ import pytest
 from cartesian_smc.cli import main
 from cartesian_smc.control.gain_space import Gain, resolve
 from cartesian_smc.io.markup import markdown_text
+from cartesian_smc.study import run
 from cartesian_smc.study.benchmark.protocol import (
+    PERTURBATIONS,
     TUNING_SEED0,
+    Case,
     Protocol,
+    case_scenario,
     evaluation_cases,
     gain_space,
     tuning_cases,
@@ -119,17 +123,48 @@ def test_no_leaderboard_run_exceeds_the_effort_limits(quick):
     assert (table["peak_over_limit"] <= 1.0 + 1e-12).all()
 
 
-def test_a_row_of_runs_csv_repeats_through_simulate_scenario(quick, tmp_path, capsys):
-    out, _, _ = quick
+def _sample(runs):
+    """A tuning run, a Table 2 run, and one held-out run of every family (the first of each),
+    and a run that did not complete, if any."""
+    held_out = runs[runs["phase"] == "evaluation"]
+    picks = [runs[runs["phase"] == "tuning"].iloc[0], held_out[held_out["source"] == "Table 2"]
+             .iloc[0]]
+    picks += [part.iloc[0] for _, part in held_out.groupby("family", sort=True)]
+    picks += [part.iloc[0] for _, part in runs[runs["status"] != "complete"].groupby("phase")]
+    return picks
+
+
+def test_sampled_rows_of_runs_csv_repeat_exactly_through_simulate_scenario(quick, tmp_path):
+    out, protocol, _ = quick
     runs = pd.read_csv(out / "runs.csv")
-    done = runs[(runs["phase"] == "evaluation") & (runs["status"] == "complete")]
-    for family in ("noise", "payload"):
-        row = done[done["family"] == family].iloc[0]
-        folder = tmp_path / family
+    picks = _sample(runs)
+    assert {p["family"] for p in picks if p["phase"] == "evaluation"} == {
+        "error", "uniform", *protocol.perturbations}
+    for k, row in enumerate(picks):
+        folder = tmp_path / str(k)
         assert main(["simulate", "--scenario", str(out / row["scenario_file"]),
                      "--out", str(folder)]) == 0
-        summary = json.loads((folder / "summary.json").read_text())
-        assert summary["run"]["rms_error_m"] == row["rms_error_m"]  # bit for bit
+        run = json.loads((folder / "summary.json").read_text())["run"]
+        assert run["status"] == row["status"], row["scenario_file"]
+        if row["status"] != "complete":
+            continue
+        # bit for bit: the recorded floats are written with repr precision
+        assert run["rms_error_m"] == row["rms_error_m"], row["scenario_file"]
+        assert run["max_error_m"] == row["max_error_m"], row["scenario_file"]
+        assert max(run["peak_over_limit"]) == row["peak_over_limit"], row["scenario_file"]
+
+
+def test_the_noise_family_is_seeded_per_case():
+    protocol = Protocol.quick(controllers=("osc",))
+    noisy = [case_scenario(protocol, "paper", "osc", Case("noise", 0.5, seed), {}, "n")
+             for seed in (0, 1)]
+    assert [s.conditions.noise_seed for s in noisy] == [0, 1]
+    assert all(s.conditions.noise_q == PERTURBATIONS["noise"]["noise_q"] == 1e-4
+               and s.conditions.noise_v == 1e-3 for s in noisy)
+    short = [s.replace(duration=0.05) for s in (*noisy, noisy[0])]
+    first, other, again = (run(s).u for s in short)
+    np.testing.assert_array_equal(first, again)  # same case, same noise
+    assert not np.array_equal(first, other)  # another seed, other noise
 
 
 def test_a_rerun_resumes_and_gives_the_same_leaderboard(quick):
