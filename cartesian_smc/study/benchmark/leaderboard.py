@@ -27,7 +27,7 @@ import numpy as np
 from ...io.markup import markdown_text
 from .protocol import knows
 
-__all__ = ["summarize", "markdown_text", "render", "ROBUSTNESS_FORMULA", "BOOTSTRAP",
+__all__ = ["summarize", "markdown_text", "describe", "render", "ROBUSTNESS_FORMULA", "BOOTSTRAP",
            "AT_LIMIT"]
 
 #: Bootstrap resamples of the median's interval.
@@ -130,20 +130,10 @@ def _cost(value: float) -> str:
     return f"{value:.3g}" if math.isfinite(value) else "not timed"
 
 
-def render(table, protocol, times: dict | None = None, heading: str = "#",
-           computed: int | None = None) -> list:
-    """Markdown lines of the leaderboard: the protocol, then per robot the ranked rows.
-
-    ``heading`` is the level of the top heading ("#" for ``leaderboard.md``, "##" for a
-    section of the report); ``times`` (s) and ``computed`` (runs simulated by this
-    invocation, the others resumed) are stated when given.
-    """
-    sub = heading + "#"
+def describe(protocol) -> str:
+    """The protocol in one Markdown paragraph: search, cases, seeds, score (for the reader)."""
     cases = protocol.tuning_cases
-    lines = [
-        f"{heading} Benchmark: every controller tuned by the same search, scored on held-out "
-        "errors",
-        "",
+    return (
         f"Protocol: gains searched by Optuna's TPE (seed {protocol.search_seed}), "
         f"{protocol.trials} trials × {cases} tuning cases = {protocol.trials * cases} "
         "closed-loop runs per controller and robot, on per-parameter random errors at the "
@@ -156,7 +146,24 @@ def render(table, protocol, times: dict | None = None, heading: str = "#",
         "complete, not chattering, "
         f"RMS error ≤ {1e3 * protocol.success_m:g} mm. "
         f"{ROBUSTNESS_FORMULA}. Median and 95 % bootstrap interval over the "
-        "per-parameter error cases (a failure counts as +∞: \"fails\").",
+        "per-parameter error cases (a failure counts as +∞: \"fails\")."
+    )
+
+
+def render(table, protocol, times: dict | None = None, heading: str = "#",
+           computed: int | None = None) -> list:
+    """Markdown lines of the leaderboard: the protocol, then per robot the ranked rows.
+
+    ``heading`` is the level of the top heading ("#" for ``leaderboard.md``, "##" for a
+    section of the report); ``times`` (s) and ``computed`` (runs simulated by this
+    invocation, the others resumed) are stated when given.
+    """
+    sub = heading + "#"
+    lines = [
+        f"{heading} Benchmark: every controller tuned by the same search, scored on held-out "
+        "errors",
+        "",
+        describe(protocol),
         "",
     ]
     if times:

@@ -73,6 +73,16 @@ CLASSES = {
 }
 
 #: One perturbation family at a time (Conditions fields), on top of saturation.
+#:
+#: Sensor noise is zero-mean Gaussian, drawn afresh at every step (1 kHz) from the
+#: case's seed (``noise_seed``: each held-out seed has its own noise, a rerun the
+#: same).  σ_q = 1e-4 rad is the quantisation noise of a 14-bit joint encoder (LSB
+#: 2π/2¹⁴ = 3.8e-4 rad, σ = LSB/√12 = 1.1e-4 rad), on the noisy side of an arm's
+#: 17–20-bit encoders (2.8e-5 rad at 16 bits).  σ_v = 1e-3 rad/s is the raw 1 kHz
+#: backward difference of a ~21-bit encoder (√2 σ_q / dt; 2.4e-3 rad/s at 20 bits), and
+#: optimistic beside σ_q: the same difference of a 14-bit q has 0.14 rad/s, 6.2e-3 rad/s
+#: once low-passed at 10 Hz (first order; measured on 4·10⁵ samples).  The two noises are
+#: white and independent: no filter lag, no correlation between q and q̇.
 PERTURBATIONS = {
     "noise": {"noise_q": 1e-4, "noise_v": 1e-3},  # rad, rad/s; seeded by the case's seed
     "digital": {"control_dt": 4e-3},  # s: 250 Hz, torque held between samples
