@@ -6,6 +6,7 @@ import textwrap
 import numpy as np
 import pandas as pd
 import pytest
+from test_own_controller import MODULE
 
 from cartesian_smc.cli import main
 from cartesian_smc.control.gain_space import Gain, resolve
@@ -195,31 +196,15 @@ def test_benchmark_and_compare_take_the_task_of_a_scenario_file(tmp_path):
     assert list(table["gravity"]) == ["normal", "normal"] and (table["status"] == "complete").all()
 
 
-#: A computed-torque law of one's own, tunable (a gain space) and not (none).
-OWN = textwrap.dedent(
+#: The computed-torque law of one's own (test_own_controller's), made tunable (a gain
+#: space and a knows line), and two classes the search cannot tune.
+OWN = MODULE + textwrap.dedent(
     '''
-    import numpy as np
-
     from cartesian_smc.control.gain_space import Gain
 
-    class ComputedTorque:
-        name = "computed_torque"
-        state_labels = []
-        knows = "estimated kinematics and dynamics; measures q, q̇, x, ẋ"
-        gain_space = (Gain("K_p", 10.0, 1e3, unit="1/s²"), Gain("K_v", 1.0, 100.0, unit="1/s"))
-
-        def __init__(self, estimate, trajectory, K_p=400.0, K_v=40.0):
-            self.estimate, self.trajectory = estimate, trajectory
-            self.K_p, self.K_v = K_p, K_v
-
-        def initial_state(self, q, v, x, xdot):
-            return np.zeros(0)
-
-        def torque(self, t, q, v, x, xdot, z):
-            x_d, xdot_d, xddot_d = self.trajectory(t)
-            a = xddot_d - self.K_v * (xdot - xdot_d) - self.K_p * (x - x_d)
-            J, J_dot = self.estimate.jacobian(q), self.estimate.jacobian_dot(q, v)
-            return self.estimate.rnea(q, v, np.linalg.solve(J, a - J_dot @ v)), np.zeros(0)
+    ComputedTorque.knows = "estimated kinematics and dynamics; measures q, q̇, x, ẋ"
+    ComputedTorque.gain_space = (Gain("K_p", 10.0, 1e3, unit="1/s²"),
+                                 Gain("K_v", 1.0, 100.0, unit="1/s"))
 
     class Untuned(ComputedTorque):
         gain_space = ()
