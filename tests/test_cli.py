@@ -197,7 +197,7 @@ def test_reproduce_end_to_end(tmp_path, capsys):
     assert "**report protocol** (`Protocol.report()`" in section
     assert "benchmarks/results/benchmark/leaderboard.md" in section
     assert "### Benchmark: every controller tuned by the same search" in section
-    assert "4 trials × 2 tuning cases = 8 closed-loop runs" in section
+    assert "4 trials × 1 tuning case = 4 closed-loop runs" in section
     board = pd.read_csv(tmp_path / "benchmark" / "leaderboard.csv")
     assert len(board) == 8 + 3 and (board["peak_over_limit"] <= 1.0 + 1e-12).all()
     assert set(board["source"]) == {"tuned", "Table 2"} and "| 11 | " in section

@@ -135,7 +135,8 @@ def describe(protocol) -> str:
     cases = protocol.tuning_cases
     return (
         f"Protocol: gains searched by Optuna's TPE (seed {protocol.search_seed}), "
-        f"{protocol.trials} trials × {cases} tuning cases = {protocol.trials * cases} "
+        f"{protocol.trials} trials × {cases} tuning case{'s' * (cases != 1)} = "
+        f"{protocol.trials * cases} "
         "closed-loop runs per controller and robot, on per-parameter random errors at the "
         f"levels {', '.join(f'{e:.0%}' for e in protocol.levels)} with seeds ≥ 10000; "
         f"held out: each level × {protocol.seeds} seeds (seeds 0–{protocol.seeds - 1}; level "

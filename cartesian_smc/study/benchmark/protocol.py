@@ -234,17 +234,19 @@ class Protocol:
 
     @classmethod
     def report(cls, **changes) -> Protocol:
-        """The miniature ``reproduce`` runs for its report's comparison (a few seconds' worth).
+        """The miniature ``reproduce`` runs for its report's comparison (65 runs).
 
         Every controller on the paper's arm, searched with 4 trials (2 random,
-        then 2 asked of TPE) × 2 tuning cases (levels 0 and 95 %), and held out
-        on the exact model, 2 seeds of 95 % per-parameter errors and the uniform
-        ±95 % error; no perturbation family.  Why not the quick protocol: on all
-        8 controllers it holds 348 runs, too many for ``reproduce``; this one
-        holds 108.  Its search is too short to rank the controllers: the report
-        says so and points to the full protocol's leaderboard.
+        then 2 asked of TPE) on one tuning case (95 % per-parameter errors),
+        and held out on 2 seeds of 95 % per-parameter errors and the uniform
+        ±95 % error; no perturbation family.  Why not the quick protocol: on
+        all 8 controllers it holds 348 runs, and ``reproduce`` is meant to take
+        seconds; this one holds 65 (32 of search, 33 held out), four times the
+        16 runs of the comparison it replaced.  Its search is too short to rank
+        the controllers: the report says so and points to the full protocol's
+        leaderboard.
         """
-        settings = dict(budget=8, trials_per_round=2, tuning_cases=2, levels=(0.0, 0.95),
+        settings = dict(budget=4, trials_per_round=2, tuning_cases=1, levels=(0.95,),
                         seeds=2, perturbations=())
         return cls(**{**settings, **changes})
 
