@@ -39,8 +39,8 @@ def add_parser(subparsers) -> None:
         "--no-robustness",
         action="store_true",
         help="skip the studies (Γ, γ_p at dt and dt/2, seeded and uniform parameter errors: "
-        "150 runs; K_d × γ_p at dt and dt/2: 48 runs) and the comparison with the baselines "
-        "(16 runs)",
+        "150 runs; K_d × γ_p at dt and dt/2: 48 runs) and the benchmark of the controllers "
+        "against the baselines (its report protocol: 65 runs)",
     )
     rep.add_argument("--workers", type=workers, default=2, help="processes (default 2)")
     rep.set_defaults(handler=run)
