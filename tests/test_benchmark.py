@@ -1,16 +1,23 @@
 """The benchmark: a fair protocol (same search and budget, disjoint seeds), its files, its rows."""
 
 import json
+import textwrap
 
 import numpy as np
 import pandas as pd
 import pytest
+from test_own_controller import MODULE
 
 from cartesian_smc.cli import main
 from cartesian_smc.control.gain_space import Gain, resolve
+from cartesian_smc.io.markup import markdown_text
+from cartesian_smc.study import run
 from cartesian_smc.study.benchmark.protocol import (
+    PERTURBATIONS,
     TUNING_SEED0,
+    Case,
     Protocol,
+    case_scenario,
     evaluation_cases,
     gain_space,
     tuning_cases,
@@ -117,17 +124,48 @@ def test_no_leaderboard_run_exceeds_the_effort_limits(quick):
     assert (table["peak_over_limit"] <= 1.0 + 1e-12).all()
 
 
-def test_a_row_of_runs_csv_repeats_through_simulate_scenario(quick, tmp_path, capsys):
-    out, _, _ = quick
+def _sample(runs):
+    """A tuning run, a Table 2 run, and one held-out run of every family (the first of each),
+    and a run that did not complete, if any."""
+    held_out = runs[runs["phase"] == "evaluation"]
+    picks = [runs[runs["phase"] == "tuning"].iloc[0], held_out[held_out["source"] == "Table 2"]
+             .iloc[0]]
+    picks += [part.iloc[0] for _, part in held_out.groupby("family", sort=True)]
+    picks += [part.iloc[0] for _, part in runs[runs["status"] != "complete"].groupby("phase")]
+    return picks
+
+
+def test_sampled_rows_of_runs_csv_repeat_exactly_through_simulate_scenario(quick, tmp_path):
+    out, protocol, _ = quick
     runs = pd.read_csv(out / "runs.csv")
-    done = runs[(runs["phase"] == "evaluation") & (runs["status"] == "complete")]
-    for family in ("noise", "payload"):
-        row = done[done["family"] == family].iloc[0]
-        folder = tmp_path / family
+    picks = _sample(runs)
+    assert {p["family"] for p in picks if p["phase"] == "evaluation"} == {
+        "error", "uniform", *protocol.perturbations}
+    for k, row in enumerate(picks):
+        folder = tmp_path / str(k)
         assert main(["simulate", "--scenario", str(out / row["scenario_file"]),
                      "--out", str(folder)]) == 0
-        summary = json.loads((folder / "summary.json").read_text())
-        assert summary["run"]["rms_error_m"] == row["rms_error_m"]  # bit for bit
+        run = json.loads((folder / "summary.json").read_text())["run"]
+        assert run["status"] == row["status"], row["scenario_file"]
+        if row["status"] != "complete":
+            continue
+        # bit for bit: the recorded floats are written with repr precision
+        assert run["rms_error_m"] == row["rms_error_m"], row["scenario_file"]
+        assert run["max_error_m"] == row["max_error_m"], row["scenario_file"]
+        assert max(run["peak_over_limit"]) == row["peak_over_limit"], row["scenario_file"]
+
+
+def test_the_noise_family_is_seeded_per_case():
+    protocol = Protocol.quick(controllers=("osc",))
+    noisy = [case_scenario(protocol, "paper", "osc", Case("noise", 0.5, seed), {}, "n")
+             for seed in (0, 1)]
+    assert [s.conditions.noise_seed for s in noisy] == [0, 1]
+    assert all(s.conditions.noise_q == PERTURBATIONS["noise"]["noise_q"] == 1e-4
+               and s.conditions.noise_v == 1e-3 for s in noisy)
+    short = [s.replace(duration=0.05) for s in (*noisy, noisy[0])]
+    first, other, again = (run(s).u for s in short)
+    np.testing.assert_array_equal(first, again)  # same case, same noise
+    assert not np.array_equal(first, other)  # another seed, other noise
 
 
 def test_a_rerun_resumes_and_gives_the_same_leaderboard(quick):
@@ -156,3 +194,81 @@ def test_benchmark_and_compare_take_the_task_of_a_scenario_file(tmp_path):
     table = pd.read_csv(tmp_path / "c" / "compare.csv")
     # the file's gravity reading only (the default would run both), its line tracked
     assert list(table["gravity"]) == ["normal", "normal"] and (table["status"] == "complete").all()
+
+
+#: The computed-torque law of one's own (test_own_controller's), made tunable (a gain
+#: space and a knows line), and two classes the search cannot tune.
+OWN = MODULE + textwrap.dedent(
+    '''
+    from cartesian_smc.control.gain_space import Gain
+
+    ComputedTorque.knows = "estimated kinematics and dynamics; measures q, q̇, x, ẋ"
+    ComputedTorque.gain_space = (Gain("K_p", 10.0, 1e3, unit="1/s²"),
+                                 Gain("K_v", 1.0, 100.0, unit="1/s"))
+
+    class Untuned(ComputedTorque):
+        gain_space = ()
+
+    class Misnamed(ComputedTorque):
+        gain_space = (Gain("K_d", 1.0, 10.0),)
+    '''
+)
+
+
+@pytest.fixture
+def own(tmp_path, monkeypatch):
+    """The module ``own_bench_law`` on the path (of this process and its forked workers)."""
+    (tmp_path / "own_bench_law.py").write_text(OWN)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    return "own_bench_law"
+
+
+def test_a_controller_of_ones_own_is_tuned_and_ranked_beside_a_builtin_on_two_workers(own,
+                                                                                      tmp_path):
+    mine = f"{own}:ComputedTorque"
+    protocol = Protocol(controllers=(mine, "osc"), budget=4, trials_per_round=2,
+                        tuning_cases=2, levels=(0.0, 0.5), seeds=1, perturbations=("noise",),
+                        duration=0.5)
+    table = run_benchmark(protocol, tmp_path / "b", workers=2, costs=False)
+    assert set(table["controller"]) == {mine, "osc"} and set(table["source"]) == {"tuned"}
+    runs = pd.read_csv(tmp_path / "b" / "runs.csv")
+    assert runs.groupby(["phase", "controller"]).size()[("tuning", mine)] == protocol.budget
+    assert (runs[runs["controller"] == mine]["status"] == "complete").all()
+    gains = json.loads((tmp_path / "b" / "gains.json").read_text())["paper"][mine]
+    assert [g["name"] for g in gains["gain_space"]] == ["K_p", "K_v"]
+    assert len(gains["history"]) == protocol.trials
+    md = (tmp_path / "b" / "leaderboard.md").read_text()
+    assert f"| {markdown_text(mine)} | tuned |" in md and "dynamics; measures q, q̇" in md
+
+
+@pytest.mark.parametrize(("name", "message"), [
+    ("Untuned", "'own_bench_law:Untuned' declares no gain space to tune: give Untuned a class "
+                "attribute gain_space"),
+    ("Misnamed", r"gain_space names ['K_d'], which Misnamed(estimate, trajectory, **gains) "
+                 r"does not take (it takes ['K_p', 'K_v'])"),
+    ("Missing", "module 'own_bench_law' has no class 'Missing'"),
+])
+def test_a_controller_of_ones_own_the_search_cannot_tune_is_refused_in_one_line(
+        own, name, message, tmp_path, capsys):
+    code = main(["benchmark", "--controllers", "osc", f"{own}:{name}", "--quick",
+                 "--no-progress", "--out", str(tmp_path / "b")])
+    err = capsys.readouterr().err
+    assert code != 0 and err.count("\n") == 1 and message in err
+    assert not (tmp_path / "b").exists()  # refused before anything ran
+
+
+def test_a_dask_cluster_benchmarks_ones_own_controller_it_did_not_have(tmp_path, monkeypatch):
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None
+    ) as cluster:  # started before the module exists: its workers cannot import it
+        (tmp_path / "own_bench_dask.py").write_text(OWN)
+        monkeypatch.syspath_prepend(str(tmp_path))
+        protocol = Protocol(controllers=("own_bench_dask:ComputedTorque",), budget=2,
+                            trials_per_round=2, tuning_cases=1, levels=(0.5,), seeds=1,
+                            perturbations=(), duration=0.3)
+        table = run_benchmark(protocol, tmp_path / "b", scheduler=cluster.scheduler_address,
+                              costs=False)
+    runs = pd.read_csv(tmp_path / "b" / "runs.csv")
+    assert len(runs) == 2 + 2 and (runs["status"] == "complete").all()
+    assert list(table["controller"]) == ["own_bench_dask:ComputedTorque"]

@@ -27,7 +27,7 @@ import numpy as np
 from ...io.markup import markdown_text
 from .protocol import knows
 
-__all__ = ["summarize", "markdown_text", "render", "ROBUSTNESS_FORMULA", "BOOTSTRAP",
+__all__ = ["summarize", "markdown_text", "describe", "render", "ROBUSTNESS_FORMULA", "BOOTSTRAP",
            "AT_LIMIT"]
 
 #: Bootstrap resamples of the median's interval.
@@ -119,6 +119,38 @@ def _mm(value: float) -> str:
     return f"{value:.3g}"
 
 
+def _families(protocol) -> str:
+    if not protocol.perturbations:
+        return "and no perturbation family"
+    return (f"and one perturbation family at a time ({', '.join(protocol.perturbations)}) at "
+            f"{protocol.perturbation_level:.0%}")
+
+
+def _cost(value: float) -> str:
+    return f"{value:.3g}" if math.isfinite(value) else "not timed"
+
+
+def describe(protocol) -> str:
+    """The protocol in one Markdown paragraph: search, cases, seeds, score (for the reader)."""
+    cases = protocol.tuning_cases
+    return (
+        f"Protocol: gains searched by Optuna's TPE (seed {protocol.search_seed}), "
+        f"{protocol.trials} trials × {cases} tuning case{'s' * (cases != 1)} = "
+        f"{protocol.trials * cases} "
+        "closed-loop runs per controller and robot, on per-parameter random errors at the "
+        f"levels {', '.join(f'{e:.0%}' for e in protocol.levels)} with seeds ≥ 10000; "
+        f"held out: each level × {protocol.seeds} seeds (seeds 0–{protocol.seeds - 1}; level "
+        f"0 once), the uniform ±95 % error, {_families(protocol)}. "
+        "Every run saturates the actuators at the URDF's effort limits. Objective and "
+        "score: RMS task error over the last third; a run that fails or chatters "
+        "(the report's measure, `cartesian_smc.study.metrics.chattering`) is a failure. Success: "
+        "complete, not chattering, "
+        f"RMS error ≤ {1e3 * protocol.success_m:g} mm. "
+        f"{ROBUSTNESS_FORMULA}. Median and 95 % bootstrap interval over the "
+        "per-parameter error cases (a failure counts as +∞: \"fails\")."
+    )
+
+
 def render(table, protocol, times: dict | None = None, heading: str = "#",
            computed: int | None = None) -> list:
     """Markdown lines of the leaderboard: the protocol, then per robot the ranked rows.
@@ -128,25 +160,11 @@ def render(table, protocol, times: dict | None = None, heading: str = "#",
     invocation, the others resumed) are stated when given.
     """
     sub = heading + "#"
-    cases = protocol.tuning_cases
     lines = [
         f"{heading} Benchmark: every controller tuned by the same search, scored on held-out "
         "errors",
         "",
-        f"Protocol: gains searched by Optuna's TPE (seed {protocol.search_seed}), "
-        f"{protocol.trials} trials × {cases} tuning cases = {protocol.trials * cases} "
-        "closed-loop runs per controller and robot, on per-parameter random errors at the "
-        f"levels {', '.join(f'{e:.0%}' for e in protocol.levels)} with seeds ≥ 10000; "
-        f"held out: each level × {protocol.seeds} seeds (seeds 0–{protocol.seeds - 1}; level "
-        "0 once), the uniform ±95 % error, and one perturbation family at a time "
-        f"({', '.join(protocol.perturbations)}) at {protocol.perturbation_level:.0%}. "
-        "Every run saturates the actuators at the URDF's effort limits. Objective and "
-        "score: RMS task error over the last third; a run that fails or chatters "
-        "(the report's measure, `cartesian_smc.study.metrics.chattering`) is a failure. Success: "
-        "complete, not chattering, "
-        f"RMS error ≤ {1e3 * protocol.success_m:g} mm. "
-        f"{ROBUSTNESS_FORMULA}. Median and 95 % bootstrap interval over the "
-        "per-parameter error cases (a failure counts as +∞: \"fails\").",
+        describe(protocol),
         "",
     ]
     if times:
@@ -168,7 +186,7 @@ def render(table, protocol, times: dict | None = None, heading: str = "#",
                 f" | {r['robustness']:.2f} | {_mm(r['median_rms_mm'])} "
                 f"[{_mm(r['ci_low_mm'])}, {_mm(r['ci_high_mm'])}] | {r['success_rate']:.0%} | "
                 f"{r['peak_over_limit']:.2f} ({r['runs_at_limit']:.0%}) | "
-                f"{r['ripple_median']:.2%} | {r['cost_us']:.3g} | {markdown_text(r['knows'])} |"
+                f"{r['ripple_median']:.2%} | {_cost(r['cost_us'])} | {markdown_text(r['knows'])} |"
             )
         lines += [
             "",
