@@ -78,13 +78,14 @@ CLASSES = {
 #: case's seed (``noise_seed``: each held-out seed has its own noise, a rerun the
 #: same).  σ_q = 1e-4 rad is the quantisation noise of a 14-bit joint encoder (LSB
 #: 2π/2¹⁴ = 3.8e-4 rad, σ = LSB/√12 = 1.1e-4 rad), on the noisy side of an arm's
-#: 17–20-bit encoders (2.8e-5 rad at 16 bits).  σ_v = 1e-3 rad/s is the raw 1 kHz
-#: backward difference of a ~21-bit encoder (√2 σ_q / dt; 2.4e-3 rad/s at 20 bits), and
-#: optimistic beside σ_q: the same difference of a 14-bit q has 0.14 rad/s, 6.2e-3 rad/s
-#: once low-passed at 10 Hz (first order; measured on 4·10⁵ samples).  The two noises are
-#: white and independent: no filter lag, no correlation between q and q̇.
+#: 17–20-bit encoders (2.8e-5 rad at 16 bits).  σ_v = 6e-3 rad/s is what the same
+#: encoder gives as a velocity: its 1 kHz backward difference (√2 σ_q / dt = 0.14 rad/s)
+#: low-passed at 10 Hz (first order), 6.2e-3 rad/s measured on 4·10⁵ samples — so q and
+#: q̇ read as from one sensor.  The two noises are drawn white and independent: the
+#: filter's lag (16 ms at 10 Hz) and the correlation between q and q̇ are not modelled,
+#: which makes the family milder than the sensor it stands for.
 PERTURBATIONS = {
-    "noise": {"noise_q": 1e-4, "noise_v": 1e-3},  # rad, rad/s; seeded by the case's seed
+    "noise": {"noise_q": 1e-4, "noise_v": 6e-3},  # rad, rad/s; seeded by the case's seed
     "digital": {"control_dt": 4e-3},  # s: 250 Hz, torque held between samples
     "payload": {"payload_mass": 1.0, "payload_time": 1.0},  # kg at the task point from 1 s
     "friction": {"viscous": 0.5, "coulomb": 0.5},  # N·m·s/rad, N·m in every joint
