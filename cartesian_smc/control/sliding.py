@@ -15,6 +15,13 @@ parameters.  State z = (σ, S_x(t₀)), shape (2m,); the second half is
 constant, kept in the state so that the controller stays immutable.
 S_e(t₀) = 0 by construction.
 
+The law is one compiled kernel (:func:`sliding_law`) for every row of a
+batch, a single run being a batch of one: the estimate's Ĵ (the task kernel
+of :mod:`cartesian_smc.numerics.kernels.tasks`), eqs. (13), the checked
+LU solve of (12)/(14) (:mod:`cartesian_smc.numerics.kernels.lu`), and (17)
+on its result.  At t = t₀ = 0, S_e = 0 exactly (z(0) holds S_x(t₀), so
+sgn(S_e(t₀)) = 0 does not hang on the last bit of S_x).
+
 A redundant arm (m < n) takes Ĵ^# Ẋ_r2 + N q̇₀ for Ĵ⁻¹ Ẋ_r2 ((N3) of
 :mod:`.nullspace`, unweighted: the law knows no inertia); Theorem 2 does not
 cover it.
@@ -22,21 +29,35 @@ cover it.
 
 from __future__ import annotations
 
-import numpy as np
+import math
 
+import numpy as np
+from numba import njit
+
+from ..errors import OrientationSingularityError
 from ..model.tasks import TaskRows
-from ..numerics.batching import ExactRepr, key, shared, stack
+from ..model.tasks.rotation import MAX_ROTATION_ANGLE
+from ..numerics.batching import ExactRepr, shared, stack
+from ..numerics.kernels.lu import row_factor, row_solve
+from ..numerics.kernels.tasks import row_task, scratch, unpack
+from ..numerics.linalg import refusal
 from .base import Controller
 from .gain_space import Gain
 from .gains import check_schedule, diagonal_gain, positive_scalar
 from .nullspace import NullSpaceRows, redundancy_for, reference_velocity
 from .tbg import ConstantGain, TimeBaseGenerator
 
-__all__ = ["ExactSign", "SmoothSign", "SlidingModeCartesian"]
+__all__ = ["ExactSign", "SmoothSign", "SlidingModeCartesian", "sliding_law", "surfaces"]
+
+# The kernel's statuses per row (its ``info``): computed, Ĵ refused, orientation refused.
+_DONE, _SINGULAR, _ORIENTATION = 0.0, 1.0, 2.0
 
 
 class ExactSign(ExactRepr):
     """sgn(s), as in the paper (sgn(0) = 0)."""
+
+    #: The kernel's sign: width 0 is sgn.
+    width = 0.0
 
     def __call__(self, s):
         return np.sign(s)
@@ -64,42 +85,209 @@ class SmoothSign(ExactRepr):
         return f"SmoothSign({self.width})"
 
 
+@njit(cache=True)
+def _row_surface(t, x, xdot, z, x_d, xdot_d, alpha, kappa, S_e):
+    """S_e = S_x − S_d of eq. (13) for one row into ``S_e`` (m,); 0 at t = 0."""
+    m = x.shape[0]
+    if t == 0.0:  # S_e(t₀) = S_x(t₀) − S_x(t₀) = 0 by construction, exactly
+        S_e[:] = 0.0
+        return
+    decay = math.exp(-kappa * t)
+    for i in range(m):
+        S_x = (xdot[i] - xdot_d[i]) + alpha[i] * (x[i] - x_d[i])  # (13): S_x = Δẋ + α₂Δx
+        S_e[i] = S_x - z[m + i] * decay  # (13): S_e = S_x − S_x(t₀) e^{−κt}
+
+
+@njit(cache=True)
+def surfaces(t, X, Xdot, Z, x_d, xdot_d, alpha, kappa):
+    """S_e = S_x − S_d of eq. (13) per row, shape (N, m); S_e = 0 where t = 0.
+
+    Parameters
+    ----------
+    t : ndarray, shape (N,)
+        Time (s) of each row.
+    X, Xdot, x_d, xdot_d : ndarray, shape (N, m)
+        Measured and desired task position (m) and velocity (m/s).
+    Z : ndarray, shape (N, 2m)
+        Controller states (σ, S_x(t₀)).
+    alpha : ndarray, shape (N, m)
+        α₂(t) (1/s).
+    kappa : ndarray, shape (N,)
+        κ (1/s).
+    """
+    out = np.empty(X.shape)
+    for r in range(X.shape[0]):
+        _row_surface(t[r], X[r], Xdot[r], Z[r], x_d[r], xdot_d[r], alpha[r], kappa[r], out[r])
+    return out
+
+
+@njit(cache=True)
+def sliding_law(t, Q, V, X, Xdot, Z, x_d, xdot_d, alpha, gains, square, ints, floats):
+    """Eqs. (13), (12) and (14) of every row: σ̇, S_e, Ẋ_r2, Ĵ and Ŝ_r2's q̇_r = Ĵ⁻¹ Ẋ_r2.
+
+    Parameters
+    ----------
+    t : float
+        Time (s).
+    Q, V : ndarray, shape (B, nq), (B, n)
+        Joint positions (rad) and velocities (rad/s).
+    X, Xdot : ndarray, shape (B, m)
+        Measured task position (m, rad) and velocity.
+    Z : ndarray, shape (B, 2m)
+        Controller states (σ, S_x(t₀)).
+    x_d, xdot_d, alpha : ndarray, shape (B, m) or (1, m)
+        The desired task position and velocity and α₂(t) (1/s), per row or
+        one for all rows.
+    gains : ndarray, shape (B, m + 3)
+        Per row γ_p (m/s², m entries), κ (1/s), the sign's width (0: sgn,
+        > 0: tanh(s / width)) and the smallest accepted rcond of Ĵ.
+    square : bool
+        Solve Ĵ q̇_r = Ẋ_r2 (a square Ĵ without redundancy); else q̇_r is
+        left to the caller (the (N3) of :mod:`.nullspace`).
+    ints, floats : ndarray
+        The estimates' task arrays (:func:`~cartesian_smc.numerics.kernels.tasks.pack`).
+
+    Returns
+    -------
+    ndarray, shape (B (4m + n + m n + 2),)
+        ż = (σ̇, 0) (B, 2m), S_e (B, m), Ẋ_r2 (B, m), q̇_r (B, n; NaN where
+        refused or not ``square``), Ĵ (B, m, n) and per row (status, value)
+        (B, 2): 0 and Ĵ's rcond, 1 (Ĵ refused) and its rcond, or 2 (the
+        orientation refused) and the rotation angle; one after the other.
+    """
+    B, n, m = Q.shape[0], V.shape[1], X.shape[1]
+    layout = unpack(ints, floats, B)
+    max_angle, nj = layout[5], layout[4].shape[1]
+    out = np.empty(B * (4 * m + n + m * n + 2))
+    e = np.cumsum(np.array([2 * m, m, m, n, m * n, 2]) * B)
+    Zdot = out[: e[0]].reshape((B, 2 * m))
+    S_e = out[e[0] : e[1]].reshape((B, m))
+    X_r = out[e[1] : e[2]].reshape((B, m))
+    V_r = out[e[2] : e[3]].reshape((B, n))
+    J = out[e[3] : e[4]].reshape((B, m, n))
+    info = out[e[4] :].reshape((B, 2))
+    work = scratch(nj, n)
+    x_hat, dJ = np.empty(m), np.zeros((m, n))
+    LU, piv, x, sign = np.empty((n, n)), np.empty(n, dtype=np.int64), np.empty(n), np.empty(n)
+    for b in range(B):
+        r = b if x_d.shape[0] > 1 else 0
+        a = b if alpha.shape[0] > 1 else 0
+        g = gains[b]
+        _row_surface(t, X[b], Xdot[b], Z[b], x_d[r], xdot_d[r], alpha[a], g[m], S_e[b])
+        width = g[m + 1]
+        for i in range(m):
+            s = S_e[b, i]
+            Zdot[b, i] = np.sign(s) if width == 0.0 else math.tanh(s / width)  # (13): σ̇
+            Zdot[b, m + i] = 0.0  # Ṡ_x(t₀) = 0
+            # (13): Ẋ_r2 = ẋ_d − α₂Δx + S_d − γ_p σ, which is ẋ − S_e − γ_p σ since
+            # S_e = ẋ − ẋ_d + α₂Δx − S_d
+            X_r[b, i] = Xdot[b, i] - s - g[i] * Z[b, i]
+        V_r[b] = np.nan
+        angle = row_task(b, Q[b], V[b], False, layout, work, x_hat, J[b], dJ)
+        info[b, 0], info[b, 1] = _DONE, angle
+        if not angle <= max_angle:
+            info[b, 0] = _ORIENTATION
+            continue
+        if not square:
+            continue
+        rcond = row_factor(J[b], LU, piv, x, sign)
+        info[b, 1] = rcond
+        if not rcond >= g[m + 2]:
+            info[b, 0] = _SINGULAR
+            continue
+        row_solve(LU, piv, X_r[b], V_r[b])  # (12), (14): q̇_r = Ĵ⁻¹ Ẋ_r2
+    return out
+
+
 class _SlidingLaw:
     """Eqs. (12), (13) and (17) for B controllers at once (rows may differ in every gain)."""
 
     def __init__(self, controllers):
-        self._estimates = [c.estimate for c in controllers]
+        estimates = [c.estimate for c in controllers]
         self._reference = shared([c.trajectory for c in controllers])
         self._alpha = shared([c.alpha for c in controllers])
         self._minus_K_d = stack(controllers, "_minus_K_d")
-        self._gamma_p = stack(controllers, "gamma_p")
-        kappa = stack(controllers, "kappa")
-        self._kappa = kappa if len(controllers) == 1 else kappa[:, None]
-        self._zero = np.zeros_like(self._gamma_p)  # Ṡ_x(t₀) = 0
-        self._rcond_min = stack(self._estimates, "rcond_min")
-        self._tasks = TaskRows([e.task for e in self._estimates])
-        self._jacobian = self._estimates[0]._jacobian
-        self._null = NullSpaceRows.of(controllers, self._estimates)
+        self._rcond_min = stack(estimates, "rcond_min")
+        self._m, self._n = estimates[0].m, estimates[0].n
         signs = [c.sign for c in controllers]
-        self._signs = None if len({key(s) for s in signs}) == 1 else signs
-        self._sign = signs[0]
+        widths = [getattr(s, "width", np.nan) for s in signs]
+        #: rows whose sign is neither sgn nor tanh: applied to the kernel's S_e in Python
+        self._custom = [(b, s) for b, (s, w) in enumerate(zip(signs, widths, strict=True))
+                        if not (isinstance(s, ExactSign | SmoothSign))]
+        self._gains = np.array(
+            [[*c.gamma_p, c.kappa, w if np.isfinite(w) else 0.0, e.rcond_min]
+             for c, w, e in zip(controllers, widths, estimates, strict=True)]
+        )
+        self._null = NullSpaceRows.of(controllers, estimates)
+        groups = TaskRows([e.task for e in estimates])._groups
+        self._groups = [
+            (None if len(groups) == 1 else rows, self._gains[rows], group._arguments)
+            for rows, group in groups
+        ]
+
+    def _kernel(self, t, Q, V, X, Xdot, Z):
+        """:func:`sliding_law`'s buffer for every row: one call per task group."""
+        m = self._m
+        x_d, xdot_d, _ = self._reference(t)
+        x_d, xdot_d = x_d.reshape(-1, m), xdot_d.reshape(-1, m)
+        alpha = self._alpha(t).reshape(-1, m)
+        square = self._null is None
+        if len(self._groups) == 1:
+            return sliding_law(t, Q, V, X, Xdot, Z, x_d, xdot_d, alpha, self._gains, square,
+                               *self._groups[0][2])
+        B, n = len(Q), self._n
+        sizes = (2 * m, m, m, n, m * n, 2)
+        out = np.empty(B * sum(sizes))
+        for rows, gains, arguments in self._groups:
+            def pick(a, rows=rows):
+                return a if len(a) == 1 else np.ascontiguousarray(a[rows])
+
+            part = sliding_law(t, pick(Q), pick(V), pick(X), pick(Xdot), pick(Z), pick(x_d),
+                               pick(xdot_d), pick(alpha), gains, square, *arguments)
+            start, k = 0, len(rows)
+            for size in sizes:  # each block of the group's buffer into its rows of the batch's
+                block = out[start * B : (start + size) * B].reshape(B, size)
+                block[rows] = part[start * k : (start + size) * k].reshape(k, size)
+                start += size
+        return out
 
     def __call__(self, t, Q, V, X, Xdot, Z):
-        m = X.shape[-1]
-        x_d, xdot_d, _ = self._reference(t)
-        S_e = surfaces(t, X, Xdot, Z, x_d, xdot_d, self._alpha(t), self._kappa)
-        # (13): Ẋ_r2 = ẋ_d − α₂Δx + S_d − γ_p σ, which is ẋ − S_e − γ_p σ since
-        # S_e = ẋ − ẋ_d + α₂Δx − S_d (two operations fewer on the hot path)
-        X_r = Xdot - S_e - self._gamma_p * Z[..., :m]
-        J_hat, failed = (self._jacobian(Q), {}) if Q.ndim == 1 else self._tasks.jacobian(Q)
-        v_r, factors = reference_velocity(self._null, J_hat, Q, self._rcond_min, "Ĵ", failed, X_r)
-        S_r = V - v_r  # (12), (14): Ŝ_r2 = q̇ − Ĵ⁻¹ Ẋ_r2
-        if self._signs is None:
-            sigma_dot = self._sign(S_e)  # (13): σ̇ = sgn(S_e)
-        else:
-            sigma_dot = np.array([s(S_e[b]) for b, s in enumerate(self._signs)])
-        zdot = np.concatenate((sigma_dot, self._zero), axis=-1)
-        return self._minus_K_d * S_r, zdot, factors.failures  # (17)
+        one = Q.ndim == 1
+        if one:  # a single run: a batch of one
+            Q, V, X, Xdot, Z = Q[None], V[None], X[None], Xdot[None], Z[None]
+        Q, V, Z = (np.ascontiguousarray(a) for a in (Q, V, Z))
+        B, m, n = len(Q), self._m, self._n
+        out = self._kernel(float(t), Q, V, X, Xdot, Z)
+        e0, e1, e2, e3 = 2 * m * B, 3 * m * B, 4 * m * B, (4 * m + n) * B
+        e4 = e3 + m * n * B
+        Zdot, info = out[:e0].reshape(B, 2 * m), out[e4:].reshape(B, 2)
+        failures = {}
+        if info[:, 0].any():
+            failures = self._failures(Q, out[e3:e4].reshape(B, m, n), info)
+        if self._null is None:
+            v_r = out[e2:e3].reshape(B, n)
+        else:  # (N3): Ĵ^# Ẋ_r2 + N q̇₀, or the damped inverse
+            v_r, solver = reference_velocity(
+                self._null, out[e3:e4].reshape(B, m, n), Q, self._rcond_min, "Ĵ", failures,
+                out[e1:e2].reshape(B, m),
+            )
+            failures = solver.failures
+        for b, sign in self._custom:
+            Zdot[b, :m] = sign(out[e0:e1].reshape(B, m)[b])  # (13): σ̇ = sgn(S_e)
+        U = self._minus_K_d * (V - v_r)  # (17): u = −K_d2 Ŝ_r2, (12): Ŝ_r2 = q̇ − q̇_r
+        return (U[0], Zdot[0], failures) if one else (U, Zdot, failures)
+
+    def _failures(self, Q, J, info):
+        """``{row: exception}`` of the rows the kernel refused."""
+        limits = np.broadcast_to(self._rcond_min, (len(Q),))
+        failures = {}
+        for b in np.flatnonzero(info[:, 0]).tolist():
+            status, value = info[b]
+            if status == _ORIENTATION:
+                failures[b] = OrientationSingularityError(value, MAX_ROTATION_ANGLE)
+            else:
+                failures[b] = refusal(J[b], Q[b], value, float(limits[b]), "Ĵ")
+        return failures
 
 
 class SlidingModeCartesian(Controller):
@@ -167,35 +355,17 @@ class SlidingModeCartesian(Controller):
     def sliding_surface(self, t, x, xdot, z) -> np.ndarray:
         """S_e = S_x − S_d of eq. (13) at one time, shape (m,)."""
         x_d, xdot_d, _ = self.trajectory(t)
-        return surfaces(t, x, xdot, z, x_d, xdot_d, self.alpha(t), self.kappa)
+        rows = (np.atleast_2d(np.asarray(a, dtype=float)) for a in
+                (x, xdot, z, x_d, xdot_d, self.alpha(t)))
+        return surfaces(np.array([float(t)]), *rows, np.array([self.kappa]))[0]
 
     def sliding_error(self, result) -> np.ndarray:
         """S_e over a recorded run, shape (N, m): zero while the sliding mode holds."""
         t = np.asarray(result.t, dtype=float)
         references = [self.trajectory(tk)[:2] for tk in t]
-        x_d = np.array([r[0] for r in references])
-        xdot_d = np.array([r[1] for r in references])
-        alpha = np.array([self.alpha(tk) for tk in t])
-        kappa = np.full((len(t), 1), self.kappa)
-        return surfaces(t[:, None], result.x, result.xdot, result.z, x_d, xdot_d, alpha, kappa)
-
-
-def surfaces(t, X, Xdot, Z, x_d, xdot_d, alpha, kappa):
-    """S_e = S_x − S_d of eq. (13), per row, shape (B, m).
-
-    Parameters
-    ----------
-    t : float or ndarray, shape (B, 1)
-        Time (s).
-    X, Xdot, x_d, xdot_d : ndarray, shape (B, m) or (m,)
-        Measured and desired task position (m) and velocity (m/s).
-    Z : ndarray, shape (B, 2m) or (2m,)
-        Controller states (σ, S_x(t₀)).
-    alpha : ndarray, shape (B, m) or (m,)
-        α₂(t) (1/s).
-    kappa : ndarray, shape (B, 1), or float
-        κ (1/s).
-    """
-    m = X.shape[-1]
-    S_x = Xdot - xdot_d + alpha * (X - x_d)  # (13)
-    return S_x - Z[..., m:] * np.exp(-kappa * t)  # (13): S_e = S_x − S_x(t₀) e^{−κt}
+        x_d = np.array([r[0] for r in references], dtype=float)
+        xdot_d = np.array([r[1] for r in references], dtype=float)
+        alpha = np.array([self.alpha(tk) for tk in t], dtype=float)
+        kappa = np.full(len(t), self.kappa)
+        rows = (np.ascontiguousarray(a, dtype=float) for a in (result.x, result.xdot, result.z))
+        return surfaces(t, *rows, x_d, xdot_d, alpha, kappa)

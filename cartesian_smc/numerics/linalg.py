@@ -4,25 +4,15 @@ The controllers invert J (Case 1) or its estimate Ĵ (Case 2) at every
 evaluation, eqs. (7) and (11).  A plain solve returns garbage near a
 singular configuration; here every factorisation is checked first.
 
-The check uses LAPACK's ``dgecon`` estimate of the reciprocal 1-norm
-condition number, computed from the LU factors already needed for the
-solve (no SVD per step), and of LAPACK's ``dlange`` 1-norm of J (five
-times cheaper than the same norm through NumPy on a 2×2).  A Jacobian whose
-estimate falls below ``rcond_min`` (default :data:`RCOND_MIN` = 1e-4, i.e. a
-condition number above 10⁴) is refused with
+The check is LAPACK's: the LU factors with partial pivoting that the solve
+needs, and from them ``dgecon``'s estimate of the reciprocal 1-norm
+condition number (Hager's method with Higham's refinements, no SVD per
+step), computed for every row of a batch by one compiled call
+(:mod:`cartesian_smc.numerics.kernels.lu`; a single matrix is a batch of
+one).  A Jacobian whose estimate falls below ``rcond_min`` (default
+:data:`RCOND_MIN` = 1e-4, i.e. a condition number above 10⁴) is refused with
 :class:`~cartesian_smc.errors.SingularJacobianError`; only then is an SVD
 taken, to report the smallest singular value.
-
-Most Jacobians of a run are far from singular, and for them a cheaper
-sufficient test decides first.  For an n×n matrix, σ_min ≥ |det A| / σ_max^{n−1}
-and σ_max ≤ ‖A‖_F, so rcond₂ ≥ |det A| / ‖A‖_F^n; and rcond₁ ≥ rcond₂ / n.
-|det A| is the product of the LU pivots, ‖A‖_F one BLAS ``dnrm2``.  When this
-lower bound already reaches ``rcond_min``, the true rcond₁ does, hence so does
-``dgecon``'s estimate (it bounds ‖A⁻¹‖₁ from below): the matrix is accepted
-without calling ``dgecon``.  Otherwise ``dgecon`` decides, so the decision is
-always the one ``dgecon`` alone would take.  The bound loosens with n (for
-the identity it is 1/n^{n/2+1}), so the shortcut serves small tasks such as
-the planar m = n = 2 of the paper; larger ones fall through to ``dgecon``.
 
 For the Table 1 arm, cond₁(J) ≈ 4/|sin q₂| away from the stretched and folded
 poses, so the default refuses roughly |q₂| < 0.03° from q₂ = 0 or π.
@@ -30,18 +20,40 @@ poses, so the default refuses roughly |q₂| < 0.03° from q₂ = 0 or π.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
-from scipy.linalg.blas import dnrm2
-from scipy.linalg.lapack import dgecon, dgetrf, dgetrs, dlange
 
 from ..errors import SingularJacobianError
+from .kernels.lu import factor_rows, solve_rows
 
-__all__ = ["RCOND_MIN", "RowFactors", "factor_checked", "lu_solve", "solve_checked"]
+__all__ = ["RCOND_MIN", "RowFactors", "refusal", "factor_checked", "lu_solve", "solve_checked"]
 
 #: Default smallest accepted reciprocal condition number of a task Jacobian.
 RCOND_MIN = 1e-4
+
+
+def refusal(A, q, rcond: float, rcond_min: float, label: str = "J"):
+    """The error of a refused square Jacobian: :class:`SingularJacobianError`, with σ_min.
+
+    A matrix with a non-finite entry cannot be checked: a
+    :class:`numpy.linalg.LinAlgError` naming it.
+
+    Parameters
+    ----------
+    A : ndarray, shape (n, n)
+        The refused Jacobian (m/rad).
+    q : ndarray, shape (nq,)
+        Where it was evaluated (rad).
+    rcond : float
+        Its reciprocal condition number estimate.
+    rcond_min : float
+        The smallest accepted.
+    label : str, optional
+        Its name in the message.
+    """
+    if not np.isfinite(A).all():
+        return np.linalg.LinAlgError(f"{label}(q) is not finite at q = {np.asarray(q).tolist()}")
+    sigma_min = np.linalg.svd(A, compute_uv=False)[-1]
+    return SingularJacobianError(q, sigma_min, rcond, rcond_min, label)
 
 
 def factor_checked(A, q, rcond_min: float = RCOND_MIN, label: str = "J"):
@@ -51,7 +63,7 @@ def factor_checked(A, q, rcond_min: float = RCOND_MIN, label: str = "J"):
     ----------
     A : ndarray, shape (n, n)
         Square task Jacobian (m/rad).
-    q : ndarray, shape (n,)
+    q : ndarray, shape (nq,)
         Configuration (rad) at which ``A`` was evaluated; only used in the error.
     rcond_min : float, optional
         Smallest accepted reciprocal 1-norm condition number.
@@ -60,28 +72,21 @@ def factor_checked(A, q, rcond_min: float = RCOND_MIN, label: str = "J"):
 
     Returns
     -------
-    lu, piv : ndarray
-        LAPACK LU factors, to be passed to :func:`lu_solve`.
+    RowFactors
+        The accepted factors, to be passed to :func:`lu_solve`.
 
     Raises
     ------
     SingularJacobianError
         When ``A`` is exactly singular or its reciprocal condition number is
         below ``rcond_min``.
+    numpy.linalg.LinAlgError
+        When ``A`` has a non-finite entry.
     """
-    lu, piv, info = dgetrf(A)
-    if info != 0:
-        rcond = 0.0
-    else:
-        n = A.shape[0]
-        bound = abs(math.prod(lu.diagonal().tolist())) / (n * dnrm2(A.ravel()) ** n)
-        if bound >= rcond_min:  # sufficient: rcond₁ ≥ |det A| / (n ‖A‖_F^n) (module docstring)
-            return lu, piv
-        rcond = dgecon(lu, dlange("1", A), norm="1")[0]
-    if not rcond >= rcond_min:
-        sigma_min = np.linalg.svd(A, compute_uv=False)[-1]
-        raise SingularJacobianError(q, sigma_min, rcond, rcond_min, label)
-    return lu, piv
+    factors = RowFactors(A, q, rcond_min, label)
+    if factors.failures:
+        raise factors.failures[0]
+    return factors
 
 
 def lu_solve(factors, b):
@@ -89,44 +94,33 @@ def lu_solve(factors, b):
 
     Parameters
     ----------
-    factors : tuple
-        ``(lu, piv)`` as returned by :func:`factor_checked`.
-    b : ndarray, shape (n,) or (n, k)
+    factors : RowFactors
+        As returned by :func:`factor_checked`.
+    b : ndarray, shape (n,)
         Right-hand side.
 
     Returns
     -------
-    x : ndarray, same shape as ``b``
+    x : ndarray, shape (n,)
     """
-    return dgetrs(factors[0], factors[1], b)[0]
+    return factors.solve(b)
 
 
 def solve_checked(A, b, q, rcond_min: float = RCOND_MIN, label: str = "J"):
     """Solve ``A x = b`` for a square Jacobian, refusing an ill-conditioned one.
 
-    See :func:`factor_checked` for the parameters and the error raised.
+    See :func:`factor_checked` for the parameters and the errors raised.
     """
     return lu_solve(factor_checked(A, q, rcond_min, label), b)
-
-
-try:  # the stacked LAPACK solve behind numpy.linalg.solve, without its 3 µs of checks
-    from numpy.linalg._umath_linalg import solve1 as _stacked_solve
-except ImportError:  # pragma: no cover - another NumPy layout: the same solve, public
-
-    def _stacked_solve(A, b):
-        return np.linalg.solve(A, b[..., None])[..., 0]
 
 
 class RowFactors:
     """Checked square Jacobians, one per run of a batch, and solves against them.
 
-    The check of each row is the one of :func:`factor_checked`: the sufficient
-    bound |det A| / (n ‖A‖_F^n) ≥ ``rcond_min`` accepts it, and otherwise
-    LAPACK's ``dgecon`` decides (a single matrix goes to :func:`factor_checked`
-    directly).  Rows that fail are reported, not raised, so that one singular
-    run does not stop the others; their solutions are NaN.  Solves go through
-    NumPy's stacked LAPACK solve (``gesv``) for one row as for many, so that a
-    row's numbers do not depend on the batch it is in.
+    One compiled call factors and checks every row (module docstring); rows
+    that fail are reported, not raised, so that one singular run does not stop
+    the others, and their solutions are NaN.  A single matrix is a batch of
+    one: a row's numbers do not depend on the batch it is in.
 
     Parameters
     ----------
@@ -144,34 +138,31 @@ class RowFactors:
 
     Attributes
     ----------
+    rcond : ndarray, shape (B,)
+        Each row's reciprocal condition number estimate (0 for a zero pivot,
+        NaN for a non-finite matrix).
     failures : dict of int to Exception
         The rows refused (:class:`SingularJacobianError`) or that could not be
-        checked (a non-finite matrix: the error LAPACK or NumPy raised).
+        checked (a non-finite matrix: :class:`numpy.linalg.LinAlgError`).
     """
 
     def __init__(self, A, Q, rcond_min, label: str = "J", failed=None):
+        self._one = A.ndim == 2
+        A3 = np.ascontiguousarray(A[None] if self._one else A, dtype=float)
+        B, n = A3.shape[0], A3.shape[1]
+        self._shape = (B, n)
+        self._factors = factor_rows(A3)
+        self.rcond = self._factors[B * n * (n + 1) :]
+        self._refused = ~(self.rcond >= rcond_min)
         self.failures = dict(failed) if failed else {}
-        if A.ndim == 2:
-            try:
-                factor_checked(A, Q, rcond_min, label)
-            except (SingularJacobianError, ValueError, np.linalg.LinAlgError) as exc:
-                self.failures.setdefault(0, exc)
-                A = np.eye(A.shape[-1])
-            self._A = A
-            return
-        n = A.shape[-1]
-        with np.errstate(invalid="ignore", over="ignore"):  # a non-finite row fails below
-            det = np.abs(np.linalg.det(A))
-            frobenius = np.sqrt(np.einsum("bij,bij->b", A, A))
-        for b in np.flatnonzero(~(det >= rcond_min * n * frobenius**n)).tolist():
-            try:
-                factor_checked(A[b], Q[b], rcond_min[b], label)  # the bound, then dgecon
-            except (SingularJacobianError, ValueError, np.linalg.LinAlgError) as exc:
-                self.failures.setdefault(b, exc)
-        if self.failures:
-            A = A.copy()
-            A[list(self.failures)] = np.eye(n)
-        self._A = A
+        if self._refused.any() or self.failures:
+            Qs = Q[None] if self._one else Q
+            limits = np.broadcast_to(rcond_min, (B,))
+            for b in np.flatnonzero(self._refused).tolist():
+                self.failures.setdefault(
+                    b, refusal(A3[b], Qs[b], float(self.rcond[b]), float(limits[b]), label)
+                )
+            self._refused[list(self.failures)] = True
 
     def solve(self, b):
         """A⁻¹ b per row, shape (B, n) (or (n,) unbatched); NaN in the rows that failed.
@@ -180,7 +171,7 @@ class RowFactors:
         ----------
         b : ndarray, shape (B, n) or (n,)
         """
-        out = _stacked_solve(self._A, b)
-        if self.failures:
-            out[list(self.failures) if b.ndim == 2 else ...] = np.nan
-        return out
+        B, n = self._shape
+        b2 = np.ascontiguousarray(b[None] if b.ndim == 1 else b, dtype=float)
+        out = solve_rows(self._factors, B, n, self._refused, b2)
+        return out[0] if b.ndim == 1 else out

@@ -26,7 +26,7 @@ from numba import njit
 from .kinematics import row_kinematics, workspace
 from .rotations import row_jlog3_rate, row_log3_jlog3
 
-__all__ = ["task_rows", "pack", "POSITION", "PLANAR_POSE", "POSE"]
+__all__ = ["task_rows", "row_task", "unpack", "scratch", "pack", "POSITION", "PLANAR_POSE", "POSE"]
 
 #: Task kind of :func:`task_rows`: the position of a point along task axes.
 POSITION = 0
@@ -50,6 +50,107 @@ def pack(kind, m, nv, axes, normal, reference_t, max_angle, joints, axis, placem
          normal.ravel(), reference_t.ravel())
     ).astype(float)
     return ints, floats
+
+
+@njit(cache=True)
+def unpack(ints, floats, B):
+    """The views of :func:`pack`'s arrays for B rows: the ``layout`` of :func:`row_task`."""
+    kind, m, nv, frame_joint, nj = ints[0], ints[1], ints[2], ints[3], ints[4]
+    joints = ints[5 : 5 + 5 * nj].reshape((5, nj))
+    sizes = np.array([1, 3 * nj, 12 * nj * B, 12 * B, 9 * B, 6 * B, 9 * B])
+    end = np.cumsum(sizes)
+    max_angle = floats[0]
+    axis = floats[end[0] : end[1]].reshape((nj, 3))
+    placements = floats[end[1] : end[2]].reshape((B, nj, 3, 4))
+    frame = floats[end[2] : end[3]].reshape((B, 3, 4))
+    axes = floats[end[3] : end[4]].reshape((B, 3, 3))
+    normal = floats[end[4] : end[5]].reshape((B, 2, 3))
+    reference_t = floats[end[5] : end[6]].reshape((B, 3, 3))
+    return (kind, m, nv, frame_joint, joints, max_angle, axis, placements, frame, axes, normal,
+            reference_t)
+
+
+@njit(cache=True)
+def scratch(nj, nv):
+    """Scratch of :func:`row_task` for a chain of ``nj`` joints and ``nv`` velocities."""
+    return (
+        workspace(nj), np.empty(3), np.empty((3, 3)), np.zeros((6, nv)), np.zeros((6, nv)),
+        np.zeros(6), np.zeros(6), np.empty((3, 3)), np.empty(3), np.empty((3, 3)),
+        np.empty((3, 3)), np.empty(3), np.empty(3), np.empty((3, nv)), np.empty((3, nv)),
+    )
+
+
+@njit(cache=True)
+def row_task(b, q, v, with_velocity, layout, work, X, J, dJ):
+    """Row b of :func:`task_rows`: its x, J (and J̇) into X (m,), J, dJ (m, nv); its angle.
+
+    ``layout`` is :func:`unpack`'s, ``work`` :func:`scratch`'s.  The angle is
+    the rotation angle of a planar pose or a pose (0 for a position); beyond
+    ``max_angle``, or not a number, X, J and dJ are NaN.
+    """
+    (kind, m, nv, frame_joint, joints, max_angle, axis, placements, frame, axes, normal,
+     reference_t) = layout
+    kin, P, R, J6, dJ6, W, A, R_e, phi, jlog, H, w_b, rate, J_b, dJ_b = work
+    row_kinematics(q, v, with_velocity, joints, axis, placements[b], frame[b], frame_joint, kin,
+                   P, R, J6, dJ6, W, A)
+    plane = 2 if kind == PLANAR_POSE else (m if kind == POSITION else 3)
+    for i in range(plane):  # the position rows
+        if kind == POSE:
+            X[i] = P[i]
+            for c in range(nv):
+                J[i, c] = J6[i, c]
+                dJ[i, c] = dJ6[i, c]
+            continue
+        a = axes[b, i]
+        X[i] = a[0] * P[0] + a[1] * P[1] + a[2] * P[2]
+        for c in range(nv):
+            J[i, c] = a[0] * J6[0, c] + a[1] * J6[1, c] + a[2] * J6[2, c]
+            dJ[i, c] = a[0] * dJ6[0, c] + a[1] * dJ6[1, c] + a[2] * dJ6[2, c]
+    if kind == POSITION:
+        return 0.0
+    Rt = reference_t[b]
+    for i in range(3):
+        for k in range(3):
+            R_e[i, k] = Rt[i, 0] * R[0, k] + Rt[i, 1] * R[1, k] + Rt[i, 2] * R[2, k]
+    theta = row_log3_jlog3(R_e, phi, jlog)
+    if not theta <= max_angle:
+        X[:] = np.nan
+        J[:] = np.nan
+        dJ[:] = np.nan
+        return theta
+    if kind == PLANAR_POSE:
+        n, body = normal[b, 0], normal[b, 1]
+        X[2] = body[0] * phi[0] + body[1] * phi[1] + body[2] * phi[2]
+        for c in range(nv):
+            J[2, c] = n[0] * J6[3, c] + n[1] * J6[4, c] + n[2] * J6[5, c]
+            dJ[2, c] = n[0] * dJ6[3, c] + n[1] * dJ6[4, c] + n[2] * dJ6[5, c]
+        return theta
+    for i in range(3):
+        X[3 + i] = phi[i]
+    for i in range(3):  # J_b = Rᵀ J_ω, J̇_b = Rᵀ (J̇_ω − ω × J_ω), ω_b = Rᵀ ω
+        w_b[i] = R[0, i] * W[3] + R[1, i] * W[4] + R[2, i] * W[5]
+        for c in range(nv):
+            J_b[i, c] = R[0, i] * J6[3, c] + R[1, i] * J6[4, c] + R[2, i] * J6[5, c]
+    if with_velocity:
+        for c in range(nv):
+            x0 = dJ6[3, c] - (W[4] * J6[5, c] - W[5] * J6[4, c])
+            x1 = dJ6[4, c] - (W[5] * J6[3, c] - W[3] * J6[5, c])
+            x2 = dJ6[5, c] - (W[3] * J6[4, c] - W[4] * J6[3, c])
+            for i in range(3):
+                dJ_b[i, c] = R[0, i] * x0 + R[1, i] * x1 + R[2, i] * x2
+        row_jlog3_rate(phi, jlog, theta, w_b, H, rate)
+    for i in range(3):
+        for c in range(nv):
+            J[3 + i, c] = jlog[i, 0] * J_b[0, c] + jlog[i, 1] * J_b[1, c] + (
+                jlog[i, 2] * J_b[2, c]
+            )
+            if with_velocity:
+                dJ[3 + i, c] = (
+                    H[i, 0] * J_b[0, c] + H[i, 1] * J_b[1, c] + H[i, 2] * J_b[2, c]
+                    + jlog[i, 0] * dJ_b[0, c] + jlog[i, 1] * dJ_b[1, c]
+                    + jlog[i, 2] * dJ_b[2, c]
+                )
+    return theta
 
 
 @njit(cache=True)
@@ -84,90 +185,17 @@ def task_rows(Q, V, with_velocity, ints, floats):
         How many rows are beyond ``max_angle`` (their X, J, J̇ are NaN).
     """
     B = Q.shape[0]
-    kind, m, nv, frame_joint, nj = ints[0], ints[1], ints[2], ints[3], ints[4]
-    joints = ints[5 : 5 + 5 * nj].reshape((5, nj))
-    sizes = np.array([1, 3 * nj, 12 * nj * B, 12 * B, 9 * B, 6 * B, 9 * B])
-    end = np.cumsum(sizes)
-    max_angle = floats[0]
-    axis = floats[end[0] : end[1]].reshape((nj, 3))
-    placements = floats[end[1] : end[2]].reshape((B, nj, 3, 4))
-    frame = floats[end[2] : end[3]].reshape((B, 3, 4))
-    axes = floats[end[3] : end[4]].reshape((B, 3, 3))
-    normal = floats[end[4] : end[5]].reshape((B, 2, 3))
-    reference_t = floats[end[5] : end[6]].reshape((B, 3, 3))
+    layout = unpack(ints, floats, B)
+    m, nv, max_angle, nj = layout[1], layout[2], layout[5], layout[4].shape[1]
     out = np.zeros(B * (m + 2 * m * nv + 1))
     X = out[: B * m].reshape((B, m))
     J = out[B * m : B * m * (1 + nv)].reshape((B, m, nv))
     dJ = out[B * m * (1 + nv) : B * m * (1 + 2 * nv)].reshape((B, m, nv))
     angle = out[B * m * (1 + 2 * nv) :]
-    work = workspace(nj)
-    P, R = np.empty(3), np.empty((3, 3))
-    J6, dJ6 = np.zeros((6, nv)), np.zeros((6, nv))
-    W, A = np.zeros(6), np.zeros(6)
-    R_e, phi, jlog, H = np.empty((3, 3)), np.empty(3), np.empty((3, 3)), np.empty((3, 3))
-    w_b, rate = np.empty(3), np.empty(3)
-    J_b, dJ_b = np.empty((3, nv)), np.empty((3, nv))
+    work = scratch(nj, nv)
     refused = 0
     for b in range(B):
-        row_kinematics(Q[b], V[b], with_velocity, joints, axis, placements[b], frame[b],
-                       frame_joint, work, P, R, J6, dJ6, W, A)
-        plane = 2 if kind == PLANAR_POSE else (m if kind == POSITION else 3)
-        for i in range(plane):  # the position rows
-            if kind == POSE:
-                X[b, i] = P[i]
-                for c in range(nv):
-                    J[b, i, c] = J6[i, c]
-                    dJ[b, i, c] = dJ6[i, c]
-                continue
-            a = axes[b, i]
-            X[b, i] = a[0] * P[0] + a[1] * P[1] + a[2] * P[2]
-            for c in range(nv):
-                J[b, i, c] = a[0] * J6[0, c] + a[1] * J6[1, c] + a[2] * J6[2, c]
-                dJ[b, i, c] = a[0] * dJ6[0, c] + a[1] * dJ6[1, c] + a[2] * dJ6[2, c]
-        if kind == POSITION:
-            continue
-        Rt = reference_t[b]
-        for i in range(3):
-            for k in range(3):
-                R_e[i, k] = Rt[i, 0] * R[0, k] + Rt[i, 1] * R[1, k] + Rt[i, 2] * R[2, k]
-        theta = row_log3_jlog3(R_e, phi, jlog)
-        angle[b] = theta
-        if not theta <= max_angle:
+        angle[b] = row_task(b, Q[b], V[b], with_velocity, layout, work, X[b], J[b], dJ[b])
+        if not angle[b] <= max_angle:
             refused += 1
-            X[b] = np.nan
-            J[b] = np.nan
-            dJ[b] = np.nan
-            continue
-        if kind == PLANAR_POSE:
-            n, body = normal[b, 0], normal[b, 1]
-            X[b, 2] = body[0] * phi[0] + body[1] * phi[1] + body[2] * phi[2]
-            for c in range(nv):
-                J[b, 2, c] = n[0] * J6[3, c] + n[1] * J6[4, c] + n[2] * J6[5, c]
-                dJ[b, 2, c] = n[0] * dJ6[3, c] + n[1] * dJ6[4, c] + n[2] * dJ6[5, c]
-            continue
-        for i in range(3):
-            X[b, 3 + i] = phi[i]
-        for i in range(3):  # J_b = Rᵀ J_ω, J̇_b = Rᵀ (J̇_ω − ω × J_ω), ω_b = Rᵀ ω
-            w_b[i] = R[0, i] * W[3] + R[1, i] * W[4] + R[2, i] * W[5]
-            for c in range(nv):
-                J_b[i, c] = R[0, i] * J6[3, c] + R[1, i] * J6[4, c] + R[2, i] * J6[5, c]
-        if with_velocity:
-            for c in range(nv):
-                x0 = dJ6[3, c] - (W[4] * J6[5, c] - W[5] * J6[4, c])
-                x1 = dJ6[4, c] - (W[5] * J6[3, c] - W[3] * J6[5, c])
-                x2 = dJ6[5, c] - (W[3] * J6[4, c] - W[4] * J6[3, c])
-                for i in range(3):
-                    dJ_b[i, c] = R[0, i] * x0 + R[1, i] * x1 + R[2, i] * x2
-            row_jlog3_rate(phi, jlog, theta, w_b, H, rate)
-        for i in range(3):
-            for c in range(nv):
-                J[b, 3 + i, c] = jlog[i, 0] * J_b[0, c] + jlog[i, 1] * J_b[1, c] + (
-                    jlog[i, 2] * J_b[2, c]
-                )
-                if with_velocity:
-                    dJ[b, 3 + i, c] = (
-                        H[i, 0] * J_b[0, c] + H[i, 1] * J_b[1, c] + H[i, 2] * J_b[2, c]
-                        + jlog[i, 0] * dJ_b[0, c] + jlog[i, 1] * dJ_b[1, c]
-                        + jlog[i, 2] * dJ_b[2, c]
-                    )
     return out, refused
