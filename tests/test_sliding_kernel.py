@@ -1,0 +1,112 @@
+"""Case 2's compiled law against eqs. (12), (13), (17) in NumPy on Pinocchio's Ĵ, every robot."""
+
+import numpy as np
+import pytest
+
+from cartesian_smc.control import SlidingModeCartesian, SmoothSign, TimeBaseGenerator
+from cartesian_smc.errors import SingularJacobianError
+from cartesian_smc.model.robots import KNOWN_ROBOTS, home_configuration, load_robot
+
+ROWS = 4
+# Measured: the largest relative difference over the table's robots is about 1e-13 (the
+# wrists of the 6-D arms, cond(Ĵ) ~ 1e2-1e3); the LU solves differ from LAPACK's in the last bits.
+TOLERANCE = 1e-10
+
+
+class _Still:
+    """x_d fixed at a point, ẋ_d = 0 (a trajectory the test can evaluate anywhere)."""
+
+    def __init__(self, x_d):
+        self.x_d = np.asarray(x_d, dtype=float)
+
+    def __call__(self, t):
+        zero = np.zeros_like(self.x_d)
+        return self.x_d, zero, zero
+
+
+def _rows(name, sign=None, tbg=False):
+    base = load_robot(name)
+    home = home_configuration(name, base)
+    base = base.with_reference(base.placement(home).rotation)
+    trajectory = _Still(base.position(home))
+    m = base.m
+    controllers = []
+    for s in range(ROWS):
+        estimate = base.with_parameter_error(0.5, 0.3, random=True, seed=s)
+        alpha = TimeBaseGenerator(0.4, 2.0 + s, m) if tbg else np.linspace(20.0, 30.0, m) + s
+        controllers.append(
+            SlidingModeCartesian(estimate, trajectory, 40.0 + s, alpha, 0.01 * (s + 1), 20.0 + s,
+                                 sign=sign)
+        )
+    rng = np.random.default_rng(7)
+    Q = np.array([base.integrate(home, rng.normal(scale=0.2, size=base.n)) for _ in range(ROWS)])
+    V = rng.normal(size=(ROWS, base.n))
+    X = np.array([base.position(q) for q in Q])
+    Xdot = np.array([base.jacobian(q) @ v for q, v in zip(Q, V, strict=True)])
+    Z = np.concatenate((rng.normal(scale=0.1, size=(ROWS, m)), rng.normal(size=(ROWS, m))), axis=1)
+    return controllers, Q, V, X, Xdot, Z
+
+
+def _reference(controller, t, q, v, x, xdot, z):
+    """(u, ż) from eqs. (13), (12), (14), (17) in NumPy, Ĵ from the estimate's task (Pinocchio)."""
+    m = len(x)
+    x_d, xdot_d, _ = controller.trajectory(t)
+    alpha = controller.alpha(t)
+    S_x = xdot - xdot_d + alpha * (x - x_d)  # (13)
+    S_e = S_x - z[m:] * np.exp(-controller.kappa * t)  # (13)
+    X_r = xdot_d - alpha * (x - x_d) + z[m:] * np.exp(-controller.kappa * t) - (
+        controller.gamma_p * z[:m]
+    )  # (13): Ẋ_r2 = ẋ_d − α₂Δx + S_d − γ_p σ
+    J_hat = controller.estimate.task.jacobian(q)
+    S_r = v - np.linalg.solve(J_hat, X_r)  # (12), (14)
+    return -controller.K_d * S_r, np.concatenate((controller.sign(S_e), np.zeros(m)))  # (17)
+
+
+SQUARE = sorted(n for n in KNOWN_ROBOTS if not load_robot(n).redundant)
+
+
+@pytest.mark.parametrize("name", SQUARE)
+@pytest.mark.parametrize("variant", ["sgn", "tanh", "tbg"])
+def test_kernel_is_the_equations_on_every_square_robot(name, variant):
+    sign = SmoothSign(0.05) if variant == "tanh" else None
+    controllers, Q, V, X, Xdot, Z = _rows(name, sign, tbg=variant == "tbg")
+    t = 0.3
+    law = type(controllers[0]).batch(controllers)
+    U, Zdot, failures = law(t, Q, V, X, Xdot, Z)
+    assert failures == {}
+    for b, controller in enumerate(controllers):
+        u, zdot = _reference(controller, t, Q[b], V[b], X[b], Xdot[b], Z[b])
+        scale = np.abs(u).max()
+        np.testing.assert_allclose(U[b], u, rtol=0, atol=TOLERANCE * scale)
+        if variant == "sgn":
+            np.testing.assert_array_equal(Zdot[b], zdot)
+        else:
+            np.testing.assert_allclose(Zdot[b], zdot, rtol=0, atol=1e-12)
+        one = controller.torque(t, Q[b], V[b], X[b], Xdot[b], Z[b])  # a batch of one
+        np.testing.assert_array_equal(one[0], U[b])
+        np.testing.assert_array_equal(one[1], Zdot[b])
+
+
+def test_at_t0_the_surface_is_zero_exactly_and_sgn_is_zero():
+    controllers, Q, V, X, Xdot, _ = _rows("paper")
+    c = controllers[0]
+    z0 = c.initial_state(Q[0], V[0], X[0], Xdot[0])
+    u, zdot = c.torque(0.0, Q[0], V[0], X[0], Xdot[0], z0)
+    np.testing.assert_array_equal(zdot, 0.0)
+    np.testing.assert_array_equal(c.sliding_surface(0.0, X[0], Xdot[0], z0), 0.0)
+
+
+def test_a_singular_row_is_refused_alone_with_its_q_and_rcond():
+    controllers, Q, V, X, Xdot, Z = _rows("paper")
+    Q = Q.copy()
+    Q[2] = [0.4, 0.0]  # stretched: Ĵ singular
+    law = type(controllers[0]).batch(controllers)
+    U, Zdot, failures = law(0.3, Q, V, X, Xdot, Z)
+    assert list(failures) == [2]
+    exc = failures[2]
+    assert isinstance(exc, SingularJacobianError) and "Ĵ(q)" in str(exc)
+    np.testing.assert_array_equal(exc.q, Q[2])
+    assert exc.rcond < controllers[2].estimate.rcond_min
+    assert np.isnan(U[2]).all() and np.isfinite(np.delete(U, 2, axis=0)).all()
+    with pytest.raises(SingularJacobianError):
+        controllers[2].torque(0.3, Q[2], V[2], X[2], Xdot[2], Z[2])
