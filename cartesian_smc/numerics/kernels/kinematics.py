@@ -85,16 +85,16 @@ def row_kinematics(q, v, with_velocity, joints, axis, placements, frame, frame_j
     ``placements`` (nj, 3, 4) and ``frame`` (3, 4) are the row's; ``work`` is
     :func:`workspace`'s scratch.  J and dJ must hold zeros off the frame's
     support (a new zero array, or one this function wrote for the same chain);
-    without velocity dJ, W and A are left as they are.
+    without velocity dJ, W and A are left as they are.  The rates are a second
+    pass over the chain (:func:`_row_rates`), so that the placements alone
+    carry none of their code.
     """
     kind, parent, idx_q, idx_v, support = joints[0], joints[1], joints[2], joints[3], joints[4]
     nj = kind.shape[0]
     oR, per_joint, rotations, vectors = work
-    op, oa, w, pd, alpha, acc = (
-        per_joint[0], per_joint[1], per_joint[2], per_joint[3], per_joint[4], per_joint[5]
-    )
+    op, oa = per_joint[0], per_joint[1]
     Rm, Rl = rotations[0], rotations[1]
-    r, t1, t2 = vectors[0], vectors[1], vectors[2]
+    r, t1 = vectors[0], vectors[1]
     for j in range(1, nj):
         p = parent[j]
         u = axis[j]
@@ -122,22 +122,6 @@ def row_kinematics(q, v, with_velocity, joints, axis, placements, frame, frame_j
                 oR[p, i, 0] * t1[0] + oR[p, i, 1] * t1[1] + oR[p, i, 2] * t1[2]
             )
             oa[j, i] = oR[j, i, 0] * u[0] + oR[j, i, 1] * u[1] + oR[j, i, 2] * u[2]
-        if with_velocity:
-            vj = v[idx_v[j]]
-            for i in range(3):
-                r[i] = op[j, i] - op[p, i]
-            _carry(w[p], alpha[p], pd[p], acc[p], r, pd[j], acc[j], t1, t2)
-            _cross(w[p], oa[j], t1)  # ω_p × a_j
-            if kind[j] == PRISMATIC:
-                for i in range(3):
-                    w[j, i] = w[p, i]
-                    alpha[j, i] = alpha[p, i]
-                    pd[j, i] += oa[j, i] * vj
-                    acc[j, i] += 2.0 * t1[i] * vj
-            else:
-                for i in range(3):
-                    w[j, i] = w[p, i] + oa[j, i] * vj
-                    alpha[j, i] = alpha[p, i] + t1[i] * vj
     f = frame_joint
     Mf = frame
     Rj = oR[f]
@@ -145,24 +129,13 @@ def row_kinematics(q, v, with_velocity, joints, axis, placements, frame, frame_j
         for k in range(3):
             R[i, k] = Rj[i, 0] * Mf[0, k] + Rj[i, 1] * Mf[1, k] + Rj[i, 2] * Mf[2, k]
         P[i] = op[f, i] + Rj[i, 0] * Mf[0, 3] + Rj[i, 1] * Mf[1, 3] + Rj[i, 2] * Mf[2, 3]
-    if with_velocity:
-        for i in range(3):
-            r[i] = P[i] - op[f, i]
-        _carry(w[f], alpha[f], pd[f], acc[f], r, W[:3], A[:3], t1, t2)
-        for i in range(3):
-            W[3 + i] = w[f, i]
-            A[3 + i] = alpha[f, i]
     for j in range(1, nj):
         if not support[j]:
             continue
         c0 = idx_v[j]
-        if with_velocity:
-            _cross(w[j], oa[j], t2)  # ȧ_j = ω_j × a_j
         if kind[j] == PRISMATIC:
             for i in range(3):
                 J[i, c0] = oa[j, i]
-                if with_velocity:
-                    dJ[i, c0] = t2[i]
             continue
         for i in range(3):
             r[i] = P[i] - op[j, i]
@@ -170,14 +143,62 @@ def row_kinematics(q, v, with_velocity, joints, axis, placements, frame, frame_j
         for i in range(3):
             J[i, c0] = t1[i]
             J[3 + i, c0] = oa[j, i]
-        if with_velocity:  # ȧ_j × r + a_j × (ṗ_f − ṗ_j), ȧ_j
-            _cross(t2, r, t1)
+    if with_velocity:
+        _row_rates(v, joints, frame_joint, work, P, dJ, W, A)
+
+
+@njit(cache=True)
+def _row_rates(v, joints, frame_joint, work, P, dJ, W, A):
+    """The rates of :func:`row_kinematics` (ω, ṗ, α, a per joint; W, A and J̇) from its placements."""
+    kind, parent, idx_v, support = joints[0], joints[1], joints[3], joints[4]
+    nj = kind.shape[0]
+    per_joint, vectors = work[1], work[3]
+    op, oa, w, pd, alpha, acc = (
+        per_joint[0], per_joint[1], per_joint[2], per_joint[3], per_joint[4], per_joint[5]
+    )
+    r, t1, t2 = vectors[0], vectors[1], vectors[2]
+    for j in range(1, nj):
+        p = parent[j]
+        vj = v[idx_v[j]]
+        for i in range(3):
+            r[i] = op[j, i] - op[p, i]
+        _carry(w[p], alpha[p], pd[p], acc[p], r, pd[j], acc[j], t1, t2)
+        _cross(w[p], oa[j], t1)  # ω_p × a_j
+        if kind[j] == PRISMATIC:
             for i in range(3):
-                dJ[3 + i, c0] = t2[i]
-                r[i] = W[i] - pd[j, i]
-            _cross(oa[j], r, t2)
+                w[j, i] = w[p, i]
+                alpha[j, i] = alpha[p, i]
+                pd[j, i] += oa[j, i] * vj
+                acc[j, i] += 2.0 * t1[i] * vj
+        else:
             for i in range(3):
-                dJ[i, c0] = t1[i] + t2[i]
+                w[j, i] = w[p, i] + oa[j, i] * vj
+                alpha[j, i] = alpha[p, i] + t1[i] * vj
+    f = frame_joint
+    for i in range(3):
+        r[i] = P[i] - op[f, i]
+    _carry(w[f], alpha[f], pd[f], acc[f], r, W[:3], A[:3], t1, t2)
+    for i in range(3):
+        W[3 + i] = w[f, i]
+        A[3 + i] = alpha[f, i]
+    for j in range(1, nj):
+        if not support[j]:
+            continue
+        c0 = idx_v[j]
+        _cross(w[j], oa[j], t2)  # ȧ_j = ω_j × a_j
+        if kind[j] == PRISMATIC:
+            for i in range(3):
+                dJ[i, c0] = t2[i]
+            continue
+        for i in range(3):  # ȧ_j × r + a_j × (ṗ_f − ṗ_j), ȧ_j
+            r[i] = P[i] - op[j, i]
+        _cross(t2, r, t1)
+        for i in range(3):
+            dJ[3 + i, c0] = t2[i]
+            r[i] = W[i] - pd[j, i]
+        _cross(oa[j], r, t2)
+        for i in range(3):
+            dJ[i, c0] = t1[i] + t2[i]
 
 
 @njit(cache=True)
