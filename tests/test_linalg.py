@@ -27,7 +27,7 @@ def matrices(n, count=400, seed=0):
 def test_rcond_is_dgecons(n):
     """The same Hager–Higham steps as dgecon: the same estimate up to rounding."""
     A = np.array(list(matrices(n)))
-    got = RowFactors(A, np.zeros((len(A), n)), 0.0).rcond
+    got = RowFactors(A, np.zeros((len(A), n)), np.inf).rcond  # no bound accepts: estimates
     want = np.array([lapack_rcond(a) for a in A])
     np.testing.assert_allclose(got, want, rtol=1e-6)  # rounding at condition numbers ~1e8
     norm = np.linalg.norm(A, 1, axis=(1, 2))
@@ -51,6 +51,11 @@ def test_decision_is_dgecons_and_refusals_name_the_row(n, rcond_min):
         np.testing.assert_allclose(exc.sigma_min, np.linalg.svd(A[b])[1][-1])
     x = factors.solve(np.ones((len(A), n)))
     assert np.isnan(x[~accepted]).all() and np.isfinite(x[accepted]).all()
+    estimates = np.array([lapack_rcond(a) for a in A])
+    by_bound = factors.rcond < estimates * (1 - 1e-6)  # accepted by |det A| / (n ‖A‖_F^n)
+    assert np.all(factors.rcond[by_bound] >= rcond_min)
+    if n <= 3:  # the bound loosens as ‖A‖_F^n grows: it is there for the small tasks
+        assert by_bound.any()
 
 
 @pytest.mark.parametrize("n", [2, 3, 6])

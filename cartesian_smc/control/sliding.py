@@ -190,7 +190,7 @@ def sliding_law(t, Q, V, X, Xdot, Z, x_d, xdot_d, alpha, gains, square, ints, fl
             continue
         if not square:
             continue
-        rcond = row_factor(J[b], LU, piv, x, sign)
+        rcond = row_factor(J[b], LU, piv, x, sign, g[m + 2])
         info[b, 1] = rcond
         if not rcond >= g[m + 2]:
             info[b, 0] = _SINGULAR

@@ -7,7 +7,8 @@ singular configuration; here every factorisation is checked first.
 The check is LAPACK's: the LU factors with partial pivoting that the solve
 needs, and from them ``dgecon``'s estimate of the reciprocal 1-norm
 condition number (Hager's method with Higham's refinements, no SVD per
-step), computed for every row of a batch by one compiled call
+step; a sufficient |det| bound accepts first when it can, which never
+changes the decision), computed for every row of a batch by one compiled call
 (:mod:`cartesian_smc.numerics.kernels.lu`; a single matrix is a batch of
 one).  A Jacobian whose estimate falls below ``rcond_min`` (default
 :data:`RCOND_MIN` = 1e-4, i.e. a condition number above 10⁴) is refused with
@@ -139,8 +140,9 @@ class RowFactors:
     Attributes
     ----------
     rcond : ndarray, shape (B,)
-        Each row's reciprocal condition number estimate (0 for a zero pivot,
-        NaN for a non-finite matrix).
+        Each row's reciprocal condition number estimate, or the sufficient
+        lower bound that accepted it (:mod:`.kernels.lu`); 0 for a zero pivot,
+        NaN for a non-finite matrix.
     failures : dict of int to Exception
         The rows refused (:class:`SingularJacobianError`) or that could not be
         checked (a non-finite matrix: :class:`numpy.linalg.LinAlgError`).
@@ -151,13 +153,13 @@ class RowFactors:
         A3 = np.ascontiguousarray(A[None] if self._one else A, dtype=float)
         B, n = A3.shape[0], A3.shape[1]
         self._shape = (B, n)
-        self._factors = factor_rows(A3)
+        limits = np.broadcast_to(np.asarray(rcond_min, dtype=float), (B,))
+        self._factors = factor_rows(A3, np.ascontiguousarray(limits))
         self.rcond = self._factors[B * n * (n + 1) :]
-        self._refused = ~(self.rcond >= rcond_min)
+        self._refused = ~(self.rcond >= limits)
         self.failures = dict(failed) if failed else {}
         if self._refused.any() or self.failures:
             Qs = Q[None] if self._one else Q
-            limits = np.broadcast_to(rcond_min, (B,))
             for b in np.flatnonzero(self._refused).tolist():
                 self.failures.setdefault(
                     b, refusal(A3[b], Qs[b], float(self.rcond[b]), float(limits[b]), label)

@@ -149,7 +149,7 @@ def row_kinematics(q, v, with_velocity, joints, axis, placements, frame, frame_j
 
 @njit(cache=True)
 def _row_rates(v, joints, frame_joint, work, P, dJ, W, A):
-    """The rates of :func:`row_kinematics` (ω, ṗ, α, a per joint; W, A and J̇) from its placements."""
+    """The rates of :func:`row_kinematics` (ω, ṗ, α, a per joint; W, A, J̇) from its placements."""
     kind, parent, idx_v, support = joints[0], joints[1], joints[3], joints[4]
     nj = kind.shape[0]
     per_joint, vectors = work[1], work[3]

@@ -12,7 +12,16 @@ For each row A (n × n):
   vector xᵢ = (−1)ⁱ (1 + i/(n − 1)), whose 2‖A⁻¹ x‖₁ / 3n is kept when
   larger.  It never exceeds ‖A⁻¹‖₁, so rcond is an upper bound of the true
   1-norm reciprocal condition number (in practice within a factor of a few);
-  a zero pivot gives rcond = 0, a non-finite matrix NaN;
+  a zero pivot gives rcond = 0, a non-finite matrix NaN.  Most Jacobians of
+  a run are far from singular, and a cheaper sufficient test decides first:
+  σ_min ≥ |det A| / σ_max^{n−1} and σ_max ≤ ‖A‖_F give rcond₂ ≥ |det A| / ‖A‖_F^n,
+  and rcond₁ ≥ rcond₂ / n, |det A| being the product of the pivots.  When
+  this lower bound already reaches the row's ``rcond_min``, so does the true
+  rcond₁, hence the estimate (it bounds ‖A⁻¹‖₁ from below): the bound is
+  returned and the estimate skipped, so the decision is always the one the
+  estimate alone would take.  The bound loosens with n (for the identity it
+  is 1/n^{n/2+1}): it serves small tasks such as the planar m = n = 2 of the
+  paper;
 * x = A⁻¹ b by the row interchanges, forward substitution with L and back
   substitution with U.
 
@@ -121,19 +130,22 @@ def _inverse_norm(LU, x, sign):
 
 
 @njit(cache=True)
-def row_factor(A, LU, piv, x, sign):
-    """LU factors of A into ``LU`` (n, n) and ``piv`` (n,), and the rcond estimate returned.
+def row_factor(A, LU, piv, x, sign, rcond_min):
+    """LU factors of A into ``LU`` (n, n) and ``piv`` (n,); rcond returned (module docstring).
 
-    ``x`` and ``sign`` (n,) are scratch.  rcond is 0 for a zero pivot (the
-    factors are then not usable), NaN for a matrix with a non-finite entry.
+    ``x`` and ``sign`` (n,) are scratch.  rcond is the estimate, or the
+    sufficient bound when it already reaches ``rcond_min``; 0 for a zero pivot
+    (the factors are then not usable), NaN for a matrix with a non-finite entry.
     """
     n = A.shape[0]
     norm = 0.0  # ‖A‖₁, the largest column sum
+    frobenius = 0.0
     for k in range(n):
         column = 0.0
         for i in range(n):
             LU[i, k] = A[i, k]
             column += abs(A[i, k])
+            frobenius += A[i, k] * A[i, k]
         if not column <= norm:  # NaN propagates
             norm = column
     singular = False
@@ -159,6 +171,12 @@ def row_factor(A, LU, piv, x, sign):
         return np.nan
     if singular or norm == 0.0:
         return 0.0
+    det = 1.0
+    for k in range(n):
+        det *= LU[k, k]
+    bound = abs(det) / (n * np.sqrt(frobenius) ** n)  # rcond₁ ≥ |det A| / (n ‖A‖_F^n)
+    if bound >= rcond_min:
+        return bound
     return (1.0 / _inverse_norm(LU, x, sign)) / norm
 
 
@@ -176,12 +194,14 @@ def row_solve(LU, piv, b, out):
 
 
 @njit(cache=True)
-def factor_rows(A):
+def factor_rows(A, rcond_min):
     """:func:`row_factor` of every row: one buffer (LU (B, n, n), pivots (B, n), rcond (B,)).
 
     Parameters
     ----------
     A : ndarray, shape (B, n, n)
+    rcond_min : ndarray, shape (B,)
+        Each row's smallest accepted rcond (where the sufficient bound stops).
 
     Returns
     -------
@@ -197,7 +217,7 @@ def factor_rows(A):
     pivots = np.empty(n, dtype=np.int64)
     x, sign = np.empty(n), np.empty(n)
     for b in range(B):
-        rcond[b] = row_factor(A[b], LU[b], pivots, x, sign)
+        rcond[b] = row_factor(A[b], LU[b], pivots, x, sign, rcond_min[b])
         for i in range(n):
             piv[b, i] = pivots[i]
     return out
