@@ -167,7 +167,7 @@ def sliding_law(t, Q, V, X, Xdot, Z, x_d, xdot_d, alpha, gains, square, ints, fl
     J = out[e[3] : e[4]].reshape((B, m, n))
     info = out[e[4] :].reshape((B, 2))
     work = scratch(nj, n)
-    x_hat, dJ = np.empty(m), np.zeros((m, n))
+    x_hat = np.empty(m)
     LU, piv, x, sign = np.empty((n, n)), np.empty(n, dtype=np.int64), np.empty(n), np.empty(n)
     for b in range(B):
         r = b if x_d.shape[0] > 1 else 0
@@ -183,7 +183,7 @@ def sliding_law(t, Q, V, X, Xdot, Z, x_d, xdot_d, alpha, gains, square, ints, fl
             # S_e = ẋ − ẋ_d + α₂Δx − S_d
             X_r[b, i] = Xdot[b, i] - s - g[i] * Z[b, i]
         V_r[b] = np.nan
-        angle = row_task(b, Q[b], V[b], False, layout, work, x_hat, J[b], dJ)
+        angle = row_task(b, Q[b], layout, work, x_hat, J[b])
         info[b, 0], info[b, 1] = _DONE, angle
         if not angle <= max_angle:
             info[b, 0] = _ORIENTATION

@@ -39,7 +39,7 @@ from numba import njit
 
 from .chain import PRISMATIC, REVOLUTE_UNBOUNDED
 
-__all__ = ["frame_kinematics", "batch_kinematics", "row_kinematics", "workspace"]
+__all__ = ["frame_kinematics", "batch_kinematics", "row_kinematics", "row_rates", "workspace"]
 
 
 @njit(cache=True, inline="always")
@@ -78,16 +78,15 @@ def _motion(u, c, s, out):
 
 
 @njit(cache=True)
-def row_kinematics(q, v, with_velocity, joints, axis, placements, frame, frame_joint, work,
-                   P, R, J, dJ, W, A):
-    """One row of :func:`frame_kinematics`: its outputs P, R, J, dJ, W, A written in place.
+def row_kinematics(q, joints, axis, placements, frame, frame_joint, work, P, R, J):
+    """One row's placements of :func:`frame_kinematics`: P, R and J written in place.
 
     ``placements`` (nj, 3, 4) and ``frame`` (3, 4) are the row's; ``work`` is
-    :func:`workspace`'s scratch.  J and dJ must hold zeros off the frame's
-    support (a new zero array, or one this function wrote for the same chain);
-    without velocity dJ, W and A are left as they are.  The rates are a second
-    pass over the chain (:func:`_row_rates`), so that the placements alone
-    carry none of their code.
+    :func:`workspace`'s scratch.  J must hold zeros off the frame's support (a
+    new zero array, or one this function wrote for the same chain).  The
+    rates are a second pass, :func:`row_rates`, called by the caller when it
+    needs them: the placements alone then carry none of their code (a branch
+    to them here costs a third of a row's time even when not taken).
     """
     kind, parent, idx_q, idx_v, support = joints[0], joints[1], joints[2], joints[3], joints[4]
     nj = kind.shape[0]
@@ -143,13 +142,15 @@ def row_kinematics(q, v, with_velocity, joints, axis, placements, frame, frame_j
         for i in range(3):
             J[i, c0] = t1[i]
             J[3 + i, c0] = oa[j, i]
-    if with_velocity:
-        _row_rates(v, joints, frame_joint, work, P, dJ, W, A)
 
 
 @njit(cache=True)
-def _row_rates(v, joints, frame_joint, work, P, dJ, W, A):
-    """The rates of :func:`row_kinematics` (ω, ṗ, α, a per joint; W, A, J̇) from its placements."""
+def row_rates(v, joints, frame_joint, work, P, dJ, W, A):
+    """One row's rates of :func:`frame_kinematics` after :func:`row_kinematics`: dJ, W, A.
+
+    ω, ṗ, α and the classical acceleration per joint into ``work``, then the
+    frame's W and A and J̇; dJ must hold zeros off the frame's support.
+    """
     kind, parent, idx_v, support = joints[0], joints[1], joints[3], joints[4]
     nj = kind.shape[0]
     per_joint, vectors = work[1], work[3]
@@ -256,8 +257,10 @@ def frame_kinematics(Q, V, with_velocity, nv, joints, axis, placements, frame, f
     A = out[end[4] :].reshape((B, 6))
     work = workspace(nj)
     for b in range(B):
-        row_kinematics(Q[b], V[b], with_velocity, joints, axis, placements[b], frame[b],
-                       frame_joint, work, P[b], R[b], J[b], dJ[b], W[b], A[b])
+        row_kinematics(Q[b], joints, axis, placements[b], frame[b], frame_joint, work, P[b], R[b],
+                       J[b])
+        if with_velocity:
+            row_rates(V[b], joints, frame_joint, work, P[b], dJ[b], W[b], A[b])
     return out
 
 

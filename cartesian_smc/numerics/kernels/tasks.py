@@ -23,10 +23,13 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .kinematics import row_kinematics, workspace
+from .kinematics import row_kinematics, row_rates, workspace
 from .rotations import row_jlog3_rate, row_log3_jlog3
 
-__all__ = ["task_rows", "row_task", "unpack", "scratch", "pack", "POSITION", "PLANAR_POSE", "POSE"]
+__all__ = [
+    "task_rows", "row_task", "row_task_rate", "unpack", "scratch", "pack", "POSITION",
+    "PLANAR_POSE", "POSE",
+]
 
 #: Task kind of :func:`task_rows`: the position of a point along task axes.
 POSITION = 0
@@ -81,31 +84,29 @@ def scratch(nj, nv):
 
 
 @njit(cache=True)
-def row_task(b, q, v, with_velocity, layout, work, X, J, dJ):
-    """Row b of :func:`task_rows`: its x, J (and J̇) into X (m,), J, dJ (m, nv); its angle.
+def row_task(b, q, layout, work, X, J):
+    """Row b of :func:`task_rows` without velocity: its x and J into X (m,), J (m, nv); its angle.
 
     ``layout`` is :func:`unpack`'s, ``work`` :func:`scratch`'s.  The angle is
     the rotation angle of a planar pose or a pose (0 for a position); beyond
-    ``max_angle``, or not a number, X, J and dJ are NaN.
+    ``max_angle``, or not a number, X and J are NaN.  :func:`row_task_rate`
+    then gives J̇ (a second pass, so that the placements carry none of its code).
     """
     (kind, m, nv, frame_joint, joints, max_angle, axis, placements, frame, axes, normal,
      reference_t) = layout
     kin, P, R, J6, dJ6, W, A, R_e, phi, jlog, H, w_b, rate, J_b, dJ_b = work
-    row_kinematics(q, v, with_velocity, joints, axis, placements[b], frame[b], frame_joint, kin,
-                   P, R, J6, dJ6, W, A)
+    row_kinematics(q, joints, axis, placements[b], frame[b], frame_joint, kin, P, R, J6)
     plane = 2 if kind == PLANAR_POSE else (m if kind == POSITION else 3)
     for i in range(plane):  # the position rows
         if kind == POSE:
             X[i] = P[i]
             for c in range(nv):
                 J[i, c] = J6[i, c]
-                dJ[i, c] = dJ6[i, c]
             continue
         a = axes[b, i]
         X[i] = a[0] * P[0] + a[1] * P[1] + a[2] * P[2]
         for c in range(nv):
             J[i, c] = a[0] * J6[0, c] + a[1] * J6[1, c] + a[2] * J6[2, c]
-            dJ[i, c] = a[0] * dJ6[0, c] + a[1] * dJ6[1, c] + a[2] * dJ6[2, c]
     if kind == POSITION:
         return 0.0
     Rt = reference_t[b]
@@ -116,41 +117,68 @@ def row_task(b, q, v, with_velocity, layout, work, X, J, dJ):
     if not theta <= max_angle:
         X[:] = np.nan
         J[:] = np.nan
-        dJ[:] = np.nan
         return theta
     if kind == PLANAR_POSE:
         n, body = normal[b, 0], normal[b, 1]
         X[2] = body[0] * phi[0] + body[1] * phi[1] + body[2] * phi[2]
         for c in range(nv):
             J[2, c] = n[0] * J6[3, c] + n[1] * J6[4, c] + n[2] * J6[5, c]
-            dJ[2, c] = n[0] * dJ6[3, c] + n[1] * dJ6[4, c] + n[2] * dJ6[5, c]
         return theta
     for i in range(3):
         X[3 + i] = phi[i]
-    for i in range(3):  # J_b = Rᵀ J_ω, J̇_b = Rᵀ (J̇_ω − ω × J_ω), ω_b = Rᵀ ω
-        w_b[i] = R[0, i] * W[3] + R[1, i] * W[4] + R[2, i] * W[5]
+    for i in range(3):  # J_b = Rᵀ J_ω
         for c in range(nv):
             J_b[i, c] = R[0, i] * J6[3, c] + R[1, i] * J6[4, c] + R[2, i] * J6[5, c]
-    if with_velocity:
-        for c in range(nv):
-            x0 = dJ6[3, c] - (W[4] * J6[5, c] - W[5] * J6[4, c])
-            x1 = dJ6[4, c] - (W[5] * J6[3, c] - W[3] * J6[5, c])
-            x2 = dJ6[5, c] - (W[3] * J6[4, c] - W[4] * J6[3, c])
-            for i in range(3):
-                dJ_b[i, c] = R[0, i] * x0 + R[1, i] * x1 + R[2, i] * x2
-        row_jlog3_rate(phi, jlog, theta, w_b, H, rate)
     for i in range(3):
         for c in range(nv):
             J[3 + i, c] = jlog[i, 0] * J_b[0, c] + jlog[i, 1] * J_b[1, c] + (
                 jlog[i, 2] * J_b[2, c]
             )
-            if with_velocity:
-                dJ[3 + i, c] = (
-                    H[i, 0] * J_b[0, c] + H[i, 1] * J_b[1, c] + H[i, 2] * J_b[2, c]
-                    + jlog[i, 0] * dJ_b[0, c] + jlog[i, 1] * dJ_b[1, c]
-                    + jlog[i, 2] * dJ_b[2, c]
-                )
     return theta
+
+
+@njit(cache=True)
+def row_task_rate(b, v, layout, work, angle, dJ):
+    """J̇ of row b into dJ (m, nv), after :func:`row_task` gave it ``angle`` (NaN beyond)."""
+    (kind, m, nv, frame_joint, joints, max_angle, axis, placements, frame, axes, normal,
+     reference_t) = layout
+    kin, P, R, J6, dJ6, W, A, R_e, phi, jlog, H, w_b, rate, J_b, dJ_b = work
+    if not angle <= max_angle:
+        dJ[:] = np.nan
+        return
+    row_rates(v, joints, frame_joint, kin, P, dJ6, W, A)
+    plane = 2 if kind == PLANAR_POSE else (m if kind == POSITION else 3)
+    for i in range(plane):  # the position rows
+        if kind == POSE:
+            for c in range(nv):
+                dJ[i, c] = dJ6[i, c]
+            continue
+        a = axes[b, i]
+        for c in range(nv):
+            dJ[i, c] = a[0] * dJ6[0, c] + a[1] * dJ6[1, c] + a[2] * dJ6[2, c]
+    if kind == POSITION:
+        return
+    if kind == PLANAR_POSE:
+        n = normal[b, 0]
+        for c in range(nv):
+            dJ[2, c] = n[0] * dJ6[3, c] + n[1] * dJ6[4, c] + n[2] * dJ6[5, c]
+        return
+    for i in range(3):  # J̇_b = Rᵀ (J̇_ω − ω × J_ω), ω_b = Rᵀ ω
+        w_b[i] = R[0, i] * W[3] + R[1, i] * W[4] + R[2, i] * W[5]
+    for c in range(nv):
+        x0 = dJ6[3, c] - (W[4] * J6[5, c] - W[5] * J6[4, c])
+        x1 = dJ6[4, c] - (W[5] * J6[3, c] - W[3] * J6[5, c])
+        x2 = dJ6[5, c] - (W[3] * J6[4, c] - W[4] * J6[3, c])
+        for i in range(3):
+            dJ_b[i, c] = R[0, i] * x0 + R[1, i] * x1 + R[2, i] * x2
+    row_jlog3_rate(phi, jlog, angle, w_b, H, rate)
+    for i in range(3):
+        for c in range(nv):
+            dJ[3 + i, c] = (
+                H[i, 0] * J_b[0, c] + H[i, 1] * J_b[1, c] + H[i, 2] * J_b[2, c]
+                + jlog[i, 0] * dJ_b[0, c] + jlog[i, 1] * dJ_b[1, c]
+                + jlog[i, 2] * dJ_b[2, c]
+            )
 
 
 @njit(cache=True)
@@ -195,7 +223,11 @@ def task_rows(Q, V, with_velocity, ints, floats):
     work = scratch(nj, nv)
     refused = 0
     for b in range(B):
-        angle[b] = row_task(b, Q[b], V[b], with_velocity, layout, work, X[b], J[b], dJ[b])
+        angle[b] = row_task(b, Q[b], layout, work, X[b], J[b])
+        if with_velocity:
+            row_task_rate(b, V[b], layout, work, angle[b], dJ[b])
+        elif not angle[b] <= max_angle:  # J̇ of a refused row is NaN as its x and J
+            dJ[b] = np.nan
         if not angle[b] <= max_angle:
             refused += 1
     return out, refused
