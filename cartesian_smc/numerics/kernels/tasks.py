@@ -83,7 +83,7 @@ def scratch(nj, nv):
     )
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def row_task(b, q, layout, work, X, J):
     """Row b of :func:`task_rows` without velocity: its x and J into X (m,), J (m, nv); its angle.
 
@@ -137,7 +137,7 @@ def row_task(b, q, layout, work, X, J):
     return theta
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def row_task_rate(b, v, layout, work, angle, dJ):
     """J̇ of row b into dJ (m, nv), after :func:`row_task` gave it ``angle`` (NaN beyond)."""
     (kind, m, nv, frame_joint, joints, max_angle, axis, placements, frame, axes, normal,
