@@ -153,18 +153,20 @@ class RowFactors:
         A3 = np.ascontiguousarray(A[None] if self._one else A, dtype=float)
         B, n = A3.shape[0], A3.shape[1]
         self._shape = (B, n)
-        limits = np.broadcast_to(np.asarray(rcond_min, dtype=float), (B,))
-        self._factors = factor_rows(A3, np.ascontiguousarray(limits))
+        if np.ndim(rcond_min) == 0:
+            limits = np.full(B, float(rcond_min))
+        else:
+            limits = np.ascontiguousarray(rcond_min, dtype=float)
+        self._limits = limits
+        self._factors, refused = factor_rows(A3, limits)
         self.rcond = self._factors[B * n * (n + 1) :]
-        self._refused = ~(self.rcond >= limits)
         self.failures = dict(failed) if failed else {}
-        if self._refused.any() or self.failures:
+        if refused:
             Qs = Q[None] if self._one else Q
-            for b in np.flatnonzero(self._refused).tolist():
+            for b in np.flatnonzero(~(self.rcond >= limits)).tolist():
                 self.failures.setdefault(
                     b, refusal(A3[b], Qs[b], float(self.rcond[b]), float(limits[b]), label)
                 )
-            self._refused[list(self.failures)] = True
 
     def solve(self, b):
         """A⁻¹ b per row, shape (B, n) (or (n,) unbatched); NaN in the rows that failed.
@@ -175,5 +177,7 @@ class RowFactors:
         """
         B, n = self._shape
         b2 = np.ascontiguousarray(b[None] if b.ndim == 1 else b, dtype=float)
-        out = solve_rows(self._factors, B, n, self._refused, b2)
+        out = solve_rows(self._factors, B, n, self._limits, b2)
+        if self.failures:  # the rows that failed before this check too
+            out[list(self.failures)] = np.nan
         return out[0] if b.ndim == 1 else out

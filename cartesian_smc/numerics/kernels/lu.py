@@ -26,7 +26,8 @@ For each row A (n × n):
   substitution with U.
 
 A row's numbers depend on that row alone.  Compiled once and cached on disk
-(``cache=True``).
+(``cache=True``); the row functions are inlined into their callers (a call
+passing arrays costs more than a 2 × 2 solve).
 """
 
 from __future__ import annotations
@@ -40,7 +41,7 @@ __all__ = ["row_factor", "row_solve", "factor_rows", "solve_rows", "ITERATIONS"]
 ITERATIONS = 5
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _lu_solve_factors(LU, x, transposed):
     """x ← U⁻¹ L⁻¹ x, or (transposed) x ← L⁻ᵀ U⁻ᵀ x, in place (no row interchanges)."""
     n = LU.shape[0]
@@ -68,7 +69,7 @@ def _lu_solve_factors(LU, x, transposed):
         x[i] = s
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _first_largest(x):
     """The index of the first entry of largest magnitude (BLAS ``idamax``)."""
     j, best = 0, abs(x[0])
@@ -78,7 +79,7 @@ def _first_largest(x):
     return j
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _inverse_norm(LU, x, sign):
     """‖A⁻¹‖₁ estimated from the LU factors (``dlacn2`` driven as ``dgecon`` drives it)."""
     n = LU.shape[0]
@@ -129,7 +130,7 @@ def _inverse_norm(LU, x, sign):
     return max(est, 2.0 * total / (3.0 * n))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def row_factor(A, LU, piv, x, sign, rcond_min):
     """LU factors of A into ``LU`` (n, n) and ``piv`` (n,); rcond returned (module docstring).
 
@@ -180,7 +181,7 @@ def row_factor(A, LU, piv, x, sign, rcond_min):
     return (1.0 / _inverse_norm(LU, x, sign)) / norm
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def row_solve(LU, piv, b, out):
     """x = A⁻¹ b into ``out`` (n,) from :func:`row_factor`'s factors."""
     n = LU.shape[0]
@@ -205,9 +206,11 @@ def factor_rows(A, rcond_min):
 
     Returns
     -------
-    ndarray, shape (B (n² + n + 1),)
+    factors : ndarray, shape (B (n² + n + 1),)
         The factors, the pivots (as floats, exact) and the rcond estimates,
         one after the other, each C-ordered.
+    refused : int
+        How many rows have rcond < ``rcond_min`` (or NaN).
     """
     B, n = A.shape[0], A.shape[1]
     out = np.empty(B * (n * n + n + 1))
@@ -216,23 +219,27 @@ def factor_rows(A, rcond_min):
     rcond = out[B * n * (n + 1) :]
     pivots = np.empty(n, dtype=np.int64)
     x, sign = np.empty(n), np.empty(n)
+    refused = 0
     for b in range(B):
         rcond[b] = row_factor(A[b], LU[b], pivots, x, sign, rcond_min[b])
+        if not rcond[b] >= rcond_min[b]:
+            refused += 1
         for i in range(n):
             piv[b, i] = pivots[i]
-    return out
+    return out, refused
 
 
 @njit(cache=True)
-def solve_rows(factors, B, n, refused, b):
-    """A⁻¹ b of every row from :func:`factor_rows`'s buffer; NaN in the ``refused`` rows.
+def solve_rows(factors, B, n, rcond_min, b):
+    """A⁻¹ b of every row from :func:`factor_rows`'s buffer; NaN in the rows it refused.
 
     Parameters
     ----------
     factors : ndarray
         :func:`factor_rows`'s buffer for B matrices n × n.
     B, n : int
-    refused : ndarray, shape (B,), bool
+    rcond_min : ndarray, shape (B,)
+        What :func:`factor_rows` was given: a row with rcond below it is refused.
     b : ndarray, shape (B, n)
 
     Returns
@@ -241,10 +248,11 @@ def solve_rows(factors, B, n, refused, b):
     """
     LU = factors[: B * n * n].reshape((B, n, n))
     piv = factors[B * n * n : B * n * (n + 1)].reshape((B, n))
+    rcond = factors[B * n * (n + 1) :]
     out = np.empty((B, n))
     pivots = np.empty(n, dtype=np.int64)
     for r in range(B):
-        if refused[r]:
+        if not rcond[r] >= rcond_min[r]:
             out[r] = np.nan
             continue
         for i in range(n):
