@@ -25,7 +25,8 @@ controller's own 3 s run, visited in turn (:mod:`cartesian_smc.study.costs`):
 * the fraction of a 1 kHz control period (1000 µs) one evaluation uses.
 
 After the table, each target of issue 25 this script measures, with its
-ratio from this run.
+ratio from this run, and the machine's load average at the start and the end
+(the ratios of a shared machine move with it).
 
 Medians and quartiles over ``--repeats`` batches of ``--number`` calls (the
 experiment: one call per batch).  Writes ``controllers.json`` (with machine
@@ -36,6 +37,7 @@ information) and ``controllers.png`` into ``--out`` (default
 from __future__ import annotations
 
 import argparse
+import os
 from pathlib import Path
 
 from cartesian_smc.study import ALL_CONTROLLERS
@@ -85,6 +87,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     experiment_repeats = args.experiment_repeats or min(5, max(args.repeats, 2))
 
+    load_start = os.getloadavg()
     runs = [(name, "paper") for name in args.controllers]
     if args.pose_robot != "none":
         runs.append(("case2", args.pose_robot))
@@ -138,10 +141,13 @@ def main(argv=None):
          "kinematics kernel µs/row", "kinematics Pinocchio µs/row"],
     ))
     print("\n".join(targets(rows)))
+    load = {"start": load_start, "end": os.getloadavg()}
+    print("load average (1, 5, 15 min): start " + ", ".join(f"{v:.1f}" for v in load["start"])
+          + "; end " + ", ".join(f"{v:.1f}" for v in load["end"]))
     write_results(
         args.out,
         "controllers",
-        {"repeats": args.repeats, "number": args.number, "rows": rows},
+        {"repeats": args.repeats, "number": args.number, "load_average": load, "rows": rows},
         bars,
         "Controller evaluation (one run, per run of a batch), its Pinocchio floor, one RK4 step",
         reference=(PERIOD_US, "1 kHz control period"),

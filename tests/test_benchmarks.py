@@ -37,6 +37,8 @@ def test_benchmark_script_runs(script, tmp_path):
         lines = [line for line in out.splitlines() if line.startswith("target: ")]
         expected = 6 if script.stem == "bench_controllers" else 1
         assert len(lines) == expected and all("measured " in line for line in lines), lines
+    if script.stem == "bench_controllers":  # the load the ratios were measured at
+        assert "load average (1, 5, 15 min): start " in out
     for name in OUTPUTS.get(script.stem, ()):
         path = tmp_path / name
         assert path.is_file() and path.stat().st_size > 0, name
