@@ -26,8 +26,9 @@ For each row A (n × n):
   substitution with U.
 
 A row's numbers depend on that row alone.  Compiled once and cached on disk
-(``cache=True``); the row functions are inlined into their callers (a call
-passing arrays costs more than a 2 × 2 solve).
+(``cache=True``); the factor and solve of a row are inlined into their
+callers (a call passing arrays costs more than a 2 × 2 solve), the
+estimate, taken only when the bound does not accept, is compiled once.
 """
 
 from __future__ import annotations
@@ -41,7 +42,7 @@ __all__ = ["row_factor", "row_solve", "factor_rows", "solve_rows", "ITERATIONS"]
 ITERATIONS = 5
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _lu_solve_factors(LU, x, transposed):
     """x ← U⁻¹ L⁻¹ x, or (transposed) x ← L⁻ᵀ U⁻ᵀ x, in place (no row interchanges)."""
     n = LU.shape[0]
@@ -69,7 +70,7 @@ def _lu_solve_factors(LU, x, transposed):
         x[i] = s
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _first_largest(x):
     """The index of the first entry of largest magnitude (BLAS ``idamax``)."""
     j, best = 0, abs(x[0])
@@ -79,7 +80,7 @@ def _first_largest(x):
     return j
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _inverse_norm(LU, x, sign):
     """‖A⁻¹‖₁ estimated from the LU factors (``dlacn2`` driven as ``dgecon`` drives it)."""
     n = LU.shape[0]
