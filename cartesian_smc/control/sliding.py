@@ -17,14 +17,16 @@ S_e(t₀) = 0 by construction.
 
 The law is one compiled kernel (:func:`sliding_law`) for every row of a
 batch, a single run being a batch of one: the estimate's Ĵ (the task kernel
-of :mod:`cartesian_smc.numerics.kernels.tasks`), eqs. (13), the checked
-LU solve of (12)/(14) (:mod:`cartesian_smc.numerics.kernels.lu`), and (17)
-on its result.  At t = t₀ = 0, S_e = 0 exactly (z(0) holds S_x(t₀), so
-sgn(S_e(t₀)) = 0 does not hang on the last bit of S_x).
+of :mod:`cartesian_smc.numerics.kernels.tasks`), eqs. (13) and the checked
+LU solve q̇_r = Ĵ⁻¹ Ẋ_r2 of (12)/(14) (:mod:`cartesian_smc.numerics.kernels.lu`);
+(17) is the one NumPy line after it, u = −K_d2 (q̇ − q̇_r).  At t = t₀ = 0,
+S_e = 0 exactly (z(0) holds S_x(t₀), so sgn(S_e(t₀)) = 0 does not hang on
+the last bit of S_x).  A sign function other than :class:`ExactSign` and
+:class:`SmoothSign` is applied to the kernel's S_e.
 
-A redundant arm (m < n) takes Ĵ^# Ẋ_r2 + N q̇₀ for Ĵ⁻¹ Ẋ_r2 ((N3) of
-:mod:`.nullspace`, unweighted: the law knows no inertia); Theorem 2 does not
-cover it.
+A redundant arm (m < n), or a damped inverse, takes Ĵ^# Ẋ_r2 + N q̇₀ for
+Ĵ⁻¹ Ẋ_r2 ((N3) of :mod:`.nullspace`, unweighted: the law knows no inertia)
+from the kernel's Ẋ_r2 and Ĵ; Theorem 2 does not cover it.
 """
 
 from __future__ import annotations
