@@ -221,18 +221,33 @@ class _SlidingLaw:
              for c, w, e in zip(controllers, widths, estimates, strict=True)]
         )
         self._null = NullSpaceRows.of(controllers, estimates)
+        self._last = (None, None)
         groups = TaskRows([e.task for e in estimates])._groups
         self._groups = [
             (None if len(groups) == 1 else rows, self._gains[rows], group._arguments)
             for rows, group in groups
         ]
 
+    def _at(self, t):
+        """(x_d, ẋ_d, α₂) at t, each (B, m) or (1, m): evaluated once per distinct t.
+
+        RK4's second and third stages share a time, and a step's first stage
+        is the previous step's last: the last time's values are kept (one
+        tuple, replaced whole, so that a thread reading it sees one time's).
+        """
+        last = self._last
+        if last[0] == t:
+            return last[1]
+        m = self._m
+        x_d, xdot_d, _ = self._reference(t)
+        values = x_d.reshape(-1, m), xdot_d.reshape(-1, m), self._alpha(t).reshape(-1, m)
+        self._last = (t, values)
+        return values
+
     def _kernel(self, t, Q, V, X, Xdot, Z):
         """:func:`sliding_law`'s buffer for every row: one call per task group."""
         m = self._m
-        x_d, xdot_d, _ = self._reference(t)
-        x_d, xdot_d = x_d.reshape(-1, m), xdot_d.reshape(-1, m)
-        alpha = self._alpha(t).reshape(-1, m)
+        x_d, xdot_d, alpha = self._at(t)
         square = self._null is None
         if len(self._groups) == 1:
             return sliding_law(t, Q, V, X, Xdot, Z, x_d, xdot_d, alpha, self._gains, square,
