@@ -232,23 +232,28 @@ def test_monte_carlo_on_the_command_line_is_seeded(tmp_path, capsys):
     assert "not both" in capsys.readouterr().err
 
 
-def test_chunks_cut_alike_points_into_batches_of_about_equal_cost():
-    """Every point once, alike points next to each other; a multiple of the workers' count
-    of batches, costliest first, the costliest within 10 % of the mean (measured: 0.6 % for
-    2 workers, 6 % for 3); at most batch_size points each."""
+def test_chunks_share_the_workers_time_without_needless_cuts():
+    """Every point once, alike points next to each other, costliest first, at most
+    batch_size points each; one worker gets one batch per controller (a cut only adds a
+    fixed cost per step); with more workers the most loaded one has within 25 % of an
+    equal share of the uncut cost (measured: 10.7 % for 2 workers, 21.5 % for 3; two
+    batches of equal cost per worker, the rule before, gave 31.7 % and 36 %)."""
+    from cartesian_smc.study.sweep.batches import _busiest
+
     points = concatenate(
         grid(["case1"], [Vary("Gamma", tuple(np.linspace(0.1, 1.0, 30)))]),
         grid(["case2", "tbg"], [Vary("gamma_p", tuple(np.linspace(1.0, 10.0, 40)))]),
     )
+    uncut = sum(batch_cost(b) for b in chunks(points, 1))
     for workers in (1, 2, 3):
         batches = chunks(points, workers)
         assert sorted(p.index for b in batches for p in b) == list(range(len(points)))
-        assert len(batches) % workers == 0 and len(batches) >= 2 * workers
         assert all(len({p.controller for p in b}) <= 2 for b in batches)
         costs = [batch_cost(b) for b in batches]
         assert costs == sorted(costs, reverse=True)
-        if workers > 1:
-            assert max(costs) < 1.1 * np.mean(costs), costs
+        if workers == 1:
+            assert [len(b) for b in batches] == [30, 40, 40]  # one per controller
+        assert _busiest(batches, workers) < 1.25 * uncut / workers, (workers, costs)
     small = chunks(points, 2, batch_size=8)
     assert max(len(b) for b in small) == 8 and sum(len(b) for b in small) == len(points)
 

@@ -41,6 +41,7 @@ from .building import build, run_batch
 from .metrics import chattering, strict_json, summarize
 from .report import sliding_diagnostics
 from .reproduce_report import ReportInputs, render_report
+from .reproduce_runs import Runs
 from .reproduce_setup import (
     AMBIGUITIES,
     READINGS,
@@ -60,13 +61,18 @@ __all__ = ["reproduce", "run_many"]
 def _pool(workers: int):
     """One worker pool for the whole of :func:`reproduce` (none for ``workers`` ≤ 1).
 
-    The modules every phase needs are imported first, so that the workers,
-    forked from this process, do not import them once each.
+    The modules every phase needs are imported first, and the compiled kernels
+    loaded by a run of two steps (numba compiles them there the first time after
+    installing), so that the workers, forked from this process, do neither once
+    each.
     """
     import scipy.signal  # noqa: F401 - the metrics' filters (ripple)
 
     from ..view import plots  # noqa: F401 - matplotlib
+    from .building import run
+    from .scenario import Scenario
 
+    run(Scenario("case2", dt=1e-3, duration=2e-3))
     return worker_pool(workers) if workers > 1 else nullcontext()
 
 
@@ -185,18 +191,6 @@ def _ripple_traces(pair, seconds: float = 0.25):
     return name, traces
 
 
-def _experiments(workers, pool, log):
-    """The runs of every reading at dt and at dt/2: (scenarios, results, fine results)."""
-    chosen = {(k, g): s for g in READINGS for k, s in scenarios(g).items()}
-    log(f"running the {len(chosen)} experiments ({len(READINGS)} gravity readings), each also "
-        "at dt/2 ...")
-    everything = [*chosen.values(), *(halved(s) for s in chosen.values())]
-    done = run_many(everything, workers, pool)
-    results = dict(zip(chosen, done[: len(chosen)], strict=True))
-    fine = dict(zip(chosen, done[len(chosen):], strict=True))
-    return chosen, results, fine
-
-
 def reproduce(
     out,
     *,
@@ -240,26 +234,39 @@ def reproduce(
 
     check_workers(workers)  # before a folder is made
     out = output_folder(out)
-    studies = None
+    studies, kept = None, set()
     if robustness:  # refuse another sweep's folders before any work
         studies = study_points()
-        check_folder(studies, out / "studies")
+        kept = check_folder(studies, out / "studies")
     written, timing = [], {}
     inputs = ReportInputs(animations=animations)
     with _pool(workers) as pool:
         start = time.perf_counter()
-        chosen, results, fine = _experiments(workers, pool, log)
+        runs = Runs(pool, workers)
+        chosen = {(k, g): s for g in READINGS for k, s in scenarios(g).items()}
+        coarse = runs.want(chosen.values())
+        fine_keys = runs.want(halved(s) for s in chosen.values())
+        kd = kd_scenarios() if robustness else {}
+        kd_keys = runs.want(kd.values())
+        if robustness:
+            runs.ask_rows(p for p in studies if p.point_id not in kept)
+        runs.start()
+        log(f"running the {len(chosen)} experiments ({len(READINGS)} gravity readings), each "
+            "also at dt/2" + (f", the studies ({len(studies)} runs) and the K_d × γ_p study "
+                               f"({len(kd)}), each distinct run once" if robustness else "")
+            + " ...")
+        results = dict(zip(chosen, runs.results(coarse), strict=True))
+        fine = dict(zip(chosen, runs.results(fine_keys), strict=True))
         inputs.scenarios, inputs.results, inputs.fine = chosen, results, fine
-        timing["simulation_s"] = time.perf_counter() - start
-        for (name, reading), result in results.items():
-            written.append(result.save(out / f"{name}_{reading}.npz"))
+        timing["experiments_s"] = time.perf_counter() - start
 
-        # The drawings run in the pool while this process goes on to the studies.
+        # The drawings queue in the pool behind the simulations; this process goes on.
         drawing_start = time.perf_counter()
         jobs = [j for g in READINGS for j in _figure_jobs(out, results, fine, g, animations)]
         log(f"drawing {len(jobs)} figures and animations (alongside what follows) ...")
         drawings = _submit(pool, _draw, jobs)
-
+        for (name, reading), result in results.items():
+            written.append(result.save(out / f"{name}_{reading}.npz"))
         for (name, reading), r in results.items():
             key = f"{name}_{reading}"
             inputs.summary[key] = summarize(r)
@@ -271,22 +278,15 @@ def reproduce(
                 inputs.summary[key]["sliding"] = d
         figures = []
         if robustness:
-            start = time.perf_counter()
-            log(f"running the studies: {len(studies)} runs into {out / 'studies'} ...")
-            inputs.frame = frame = sweep(
-                studies, out / "studies", workers=workers, progress=progress, pool=pool
-            )
+            inputs.frame = frame = sweep(studies, out / "studies", workers=workers,
+                                         progress=progress, runner=runs.rows)
             written.append(out / "studies" / "rows.csv")
+            timing["studies_s"] = time.perf_counter() - start
             uniform = frame[frame["param_error"].notna() & ~frame["name"].str.startswith("seeds")]
             gamma_p = frame[frame["name"].str.startswith("γ_p")]
             figures = _submit(pool, _sweep_figures, [(uniform, out / "studies", "param_error"),
                                                      (gamma_p, out / "studies", "gamma_p")])
-            timing["studies_s"] = time.perf_counter() - start
-            start = time.perf_counter()
-            kd = kd_scenarios()
-            log(f"running the K_d × γ_p study: {len(kd)} runs ...")
-            kd_results = dict(zip(kd, run_many(kd.values(), workers, pool), strict=True))
-            inputs.kd_rows = kd_rows(kd, kd_results)
+            inputs.kd_rows = kd_rows(kd, dict(zip(kd, runs.results(kd_keys), strict=True)))
             drawings += _submit(pool, _draw, [(out / "studies" / "kd_gamma_p.png", "kd",
                                                [inputs.kd_rows], None)])
             timing["kd_study_s"] = time.perf_counter() - start

@@ -335,5 +335,5 @@ def save(fig, path):
     from ..io.files import atomic_path
 
     with atomic_path(path, suffix=".png") as tmp:
-        fig.savefig(tmp, dpi=110, format="png", bbox_inches="tight")
+        fig.savefig(tmp, dpi=110, format="png")
     return path

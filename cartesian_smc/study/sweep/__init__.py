@@ -76,7 +76,7 @@ from .batches import BATCH_SIZE, STEP_COST_US, batch_cost, chunks
 from .executors import check_scheduler
 from .figures import sweep_figures
 from .grid import FIELDS, MAX_POINTS, Point, Vary, concatenate, grid, monte_carlo, parse_vary
-from .rows import STATUSES, run_point, run_points
+from .rows import STATUSES, outcome_columns, point_row, run_point, run_points
 from .run import sweep
 from .table import check_folder, load
 
@@ -95,6 +95,8 @@ __all__ = [
     "sweep_figures",
     "MAX_POINTS",
     "run_points",
+    "point_row",
+    "outcome_columns",
     "STATUSES",
     "BATCH_SIZE",
     "STEP_COST_US",

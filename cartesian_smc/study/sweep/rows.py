@@ -61,29 +61,44 @@ def run_points(points) -> list:
 
     A point's row is the same whichever points it runs with.
     """
-    rows = []
     ran = run_batch([p.scenario for p in points], with_plants=True)
-    for point, (outcome, plant) in zip(points, ran, strict=True):
-        row = {"index": point.index, "point_id": point.point_id, "name": point.scenario.name}
-        row["controller"] = point.controller
-        row.update(seed=point.seed, **point.values)
-        row.update({k: math.nan for k in _METRICS}, status="complete", reason="")
-        row.update(chatters=False, meets_claim=False)
-        try:
-            if isinstance(outcome, BaseException):
-                raise outcome
-            row.update(_outcome(point.controller, outcome, plant))
-        except SimulationError as exc:
-            singular = isinstance(exc.__cause__, SingularJacobianError)
-            row.update(status="singular" if singular else "diverged", reason=str(exc))
-        except WorkspaceError as exc:
-            row.update(status="unreachable", reason=str(exc))
-        except ValueError as exc:  # a setting refused when the run is built, e.g. a gain ≤ 0
-            row.update(status="invalid", reason=str(exc))
-        except Exception as exc:  # noqa: BLE001 - one point's failure must not stop the sweep
-            row.update(status="error", reason=f"{type(exc).__name__}: {exc}")
-        rows.append(row)
-    return rows
+    return [point_row(point, outcome_columns(point.controller, outcome, plant))
+            for point, (outcome, plant) in zip(points, ran, strict=True)]
+
+
+def point_row(point: Point, columns: dict) -> dict:
+    """A point's row: what defines the point, then the outcome ``columns`` of its run."""
+    row = {"index": point.index, "point_id": point.point_id, "name": point.scenario.name}
+    row["controller"] = point.controller
+    row.update(seed=point.seed, **point.values)
+    row.update(columns)
+    return row
+
+
+def outcome_columns(controller: str, outcome, plant) -> dict:
+    """The status, reason, metric and verdict columns of a run's outcome.
+
+    ``outcome`` and ``plant`` are what :func:`~cartesian_smc.study.run_batch` gives
+    for the run with ``with_plants``: its result, or the exception that stopped or
+    refused it (a row with its status and reason, never an exception), and the true
+    robot it ran on.
+    """
+    row = {k: math.nan for k in _METRICS}
+    row.update(status="complete", reason="", chatters=False, meets_claim=False)
+    try:
+        if isinstance(outcome, BaseException):
+            raise outcome
+        row.update(_outcome(controller, outcome, plant))
+    except SimulationError as exc:
+        singular = isinstance(exc.__cause__, SingularJacobianError)
+        row.update(status="singular" if singular else "diverged", reason=str(exc))
+    except WorkspaceError as exc:
+        row.update(status="unreachable", reason=str(exc))
+    except ValueError as exc:  # a setting refused when the run is built, e.g. a gain ≤ 0
+        row.update(status="invalid", reason=str(exc))
+    except Exception as exc:  # noqa: BLE001 - one point's failure must not stop the sweep
+        row.update(status="error", reason=f"{type(exc).__name__}: {exc}")
+    return row
 
 
 def _outcome(controller: str, result, plant) -> dict:

@@ -24,6 +24,7 @@ def sweep(
     scheduler: str | None = None,
     progress: bool = True,
     pool=None,
+    runner=None,
 ):
     """Run the points of a sweep; return the table of rows (see :mod:`cartesian_smc.study.sweep`).
 
@@ -46,6 +47,11 @@ def sweep(
         A process pool to run the batches on, shared with other work (from
         :func:`~cartesian_smc.io.processes.worker_pool`; it is left running);
         ``workers`` then only sets how the points are cut into batches.
+    runner : callable, optional
+        ``runner(pending)`` gives the rows of the points not yet in the folder,
+        as they finish, in place of the local pool or Dask: for a caller that
+        runs them together with other work
+        (:class:`~cartesian_smc.study.reproduce_runs.Runs`).
 
     Returns
     -------
@@ -64,7 +70,12 @@ def sweep(
         done = table.done() if table else set()
         pending = [p for p in points if p.point_id not in done]
         rows = []
-        runner = _dask(pending, scheduler) if scheduler else _local(pending, workers, pool)
+        if runner is not None:
+            rows_of = runner(pending)
+        elif scheduler:
+            rows_of = _dask(pending, scheduler)
+        else:
+            rows_of = _local(pending, workers, pool)
         with tqdm(
             total=len(points),
             initial=len(points) - len(pending),
@@ -73,7 +84,7 @@ def sweep(
             smoothing=0.1,
         ) as bar:
             try:
-                for row in runner:
+                for row in rows_of:
                     if table:
                         table.append(row)
                     else:

@@ -203,8 +203,13 @@ def _columns(points) -> list:
     return [*_COLUMNS, *fields, *_OUTCOME]
 
 
-def check_folder(points, out) -> None:
+def check_folder(points, out) -> set:
     """Refuse, before any work, a folder that ``sweep(points, out)`` would refuse.
+
+    Returns
+    -------
+    set of str
+        The ids of the points whose rows the folder already holds (a rerun skips them).
 
     Raises
     ------
@@ -213,4 +218,6 @@ def check_folder(points, out) -> None:
         ``rows.csv`` line that does not fit (see :class:`SweepFolderError`).
     """
     points = list(points)
-    _Table(Path(out), _columns(points), [p.point_id for p in points]).close()
+    table = _Table(Path(out), _columns(points), [p.point_id for p in points])
+    table.close()
+    return table.done()
