@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import json
 import math
+from functools import lru_cache
 
 import numpy as np
 
@@ -124,15 +125,27 @@ def _fundamental(result) -> float:
     return 1.0 / float(result.t[-1] - result.t[0])  # one cycle per run, when not recorded
 
 
+@lru_cache(maxsize=64)
+def _highpass(wn: float) -> np.ndarray:
+    """The 4th-order Butterworth high-pass at ``wn`` (of Nyquist) as second-order sections.
+
+    Designed once per cut-off (about 1 ms each; a sweep's runs share one); callers
+    filter with a copy, so the cached design is never changed.
+    """
+    from scipy.signal import butter
+
+    return butter(4, wn, btype="highpass", output="sos")
+
+
 def ripple_signal(t, u, cutoff: float) -> np.ndarray:
     """The torque content above ``cutoff`` (Hz), shape (N, n) like ``u`` (N·m).
 
     A zero-phase 4th-order Butterworth high-pass over the whole run; ``t`` (s) uniform.
     """
-    from scipy.signal import butter, sosfiltfilt
+    from scipy.signal import sosfiltfilt
 
     dt = float(t[1] - t[0])
-    sos = butter(4, cutoff * 2.0 * dt, btype="highpass", output="sos")
+    sos = _highpass(cutoff * 2.0 * dt).copy()
     # odd extension over three periods of the cut-off: the default pad (a few samples)
     # leaves an edge transient at the end of the run, inside the measured window
     padlen = min(len(t) - 1, int(3.0 / (cutoff * dt)))

@@ -21,10 +21,14 @@ readings, with equal weight); the report's text in
   miniature; the full protocol's leaderboard is committed in the repository);
 * ``summary.json`` (strict JSON) and ``report.md``.
 
-Every run whose ripple the report states is also run at dt/2.  With
-``ambiguities=True`` it also reruns the experiments under the other open
-readings of the paper (circle speed, sign of the error, gain after t_b, sign
-function) and tabulates the verdicts.
+Every run whose ripple the report states is also run at dt/2.  The
+experiments, the studies and the comparison name some runs more than once;
+each distinct run is simulated once, all of them cut together into batches on
+one pool (:mod:`~cartesian_smc.study.reproduce_runs`), and the figures and
+animations are drawn there after them while this process writes the results,
+summaries and the K_d × γ_p table.  With ``ambiguities=True`` it also reruns
+the experiments under the other open readings of the paper (circle speed, sign
+of the error, gain after t_b, sign function) and tabulates the verdicts.
 """
 
 from __future__ import annotations
