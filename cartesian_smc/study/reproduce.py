@@ -22,8 +22,8 @@ readings, with equal weight); the report's text in
 * ``summary.json`` (strict JSON) and ``report.md``.
 
 Every run whose ripple the report states is also run at dt/2.  The
-experiments, the studies and the comparison name some runs more than once;
-each distinct run is simulated once, all of them cut together into batches on
+experiments, the studies and the K_d × γ_p study name some runs more than
+once; each distinct run is simulated once, all of them cut together into batches on
 one pool (:mod:`~cartesian_smc.study.reproduce_runs`), and the figures and
 animations are drawn there after them while this process writes the results,
 summaries and the K_d × γ_p table.  With ``ambiguities=True`` it also reruns
