@@ -57,9 +57,9 @@ def chunks(points, workers: int, batch_size: int = BATCH_SIZE) -> list:
     points to two per worker more, the cut whose largest estimated cost is the
     smallest; and each kind of alike points in a batch of its own.  Each is
     dealt to the workers, each batch in turn to the least loaded one, costliest
-    first; the candidate whose most loaded worker has the least to do wins (the
-    fewer batches on a tie).  The costliest batches come first, so that the
-    workers finish together.
+    first; the candidate whose most loaded worker has the least to do wins (on a
+    tie, the one with the most batches, whose rows are written sooner).  The
+    costliest batches come first, so that the workers finish together.
     """
     if not points:
         return []
@@ -94,7 +94,10 @@ def chunks(points, workers: int, batch_size: int = BATCH_SIZE) -> list:
             whole.append([])
         whole[-1].append(point)
     candidates.append(whole)
-    best = min(candidates, key=lambda b: (_busiest(b, workers), len(b)))
+    busiest = [_busiest(b, workers) for b in candidates]
+    least = min(busiest)  # on a tie (to rounding), the most batches: rows written sooner
+    best = max((b for b, cost in zip(candidates, busiest, strict=True)
+                if cost <= least * (1 + 1e-9)), key=len)
     return sorted(best, key=lambda b: -batch_cost(b))
 
 
