@@ -262,7 +262,7 @@ def reproduce(
         results = dict(zip(chosen, runs.results(coarse), strict=True))
         fine = dict(zip(chosen, runs.results(fine_keys), strict=True))
         inputs.scenarios, inputs.results, inputs.fine = chosen, results, fine
-        timing["experiments_s"] = time.perf_counter() - start
+        timing["experiments_done_s"] = time.perf_counter() - start
 
         # The drawings queue in the pool behind the simulations; this process goes on.
         drawing_start = time.perf_counter()
@@ -285,7 +285,7 @@ def reproduce(
             inputs.frame = frame = sweep(studies, out / "studies", workers=workers,
                                          progress=progress, runner=runs.rows)
             written.append(out / "studies" / "rows.csv")
-            timing["studies_s"] = time.perf_counter() - start
+            timing["studies_done_s"] = time.perf_counter() - start
             uniform = frame[frame["param_error"].notna() & ~frame["name"].str.startswith("seeds")]
             gamma_p = frame[frame["name"].str.startswith("γ_p")]
             figures = _submit(pool, _sweep_figures, [(uniform, out / "studies", "param_error"),
@@ -293,7 +293,7 @@ def reproduce(
             inputs.kd_rows = kd_rows(kd, dict(zip(kd, runs.results(kd_keys), strict=True)))
             drawings += _submit(pool, _draw, [(out / "studies" / "kd_gamma_p.png", "kd",
                                                [inputs.kd_rows], None)])
-            timing["kd_study_s"] = time.perf_counter() - start
+            timing["kd_study_done_s"] = time.perf_counter() - start
             start = time.perf_counter()
             protocol = Protocol.report()
             log(f"benchmarking the {len(protocol.controllers)} controllers (the report "
