@@ -160,8 +160,8 @@ def test_the_noise_family_is_seeded_per_case():
     noisy = [case_scenario(protocol, "paper", "osc", Case("noise", 0.5, seed), {}, "n")
              for seed in (0, 1)]
     assert [s.conditions.noise_seed for s in noisy] == [0, 1]
-    assert all(s.conditions.noise_q == PERTURBATIONS["noise"]["noise_q"] == 1e-4
-               and s.conditions.noise_v == 6e-3 for s in noisy)
+    assert all(s.conditions.noise_q == PERTURBATIONS["noise"]["noise_q"] == 2.8e-5
+               and s.conditions.noise_v == 1.5e-3 for s in noisy)
     short = [s.replace(duration=0.05) for s in (*noisy, noisy[0])]
     first, other, again = (run(s).u for s in short)
     np.testing.assert_array_equal(first, again)  # same case, same noise
