@@ -24,13 +24,15 @@ __all__ = [
     "ripple_figure",
     "kd_gamma_p_figure",
     "save",
+    "subplots",
 ]
 
 _AXES = ("x", "y")
 
 
-def _subplots(*grid, figsize, **kwargs):
-    """(figure, axes) like ``pyplot.subplots``, without pyplot."""
+def subplots(*grid, figsize, **kwargs):
+    """(figure, axes) like ``pyplot.subplots``, without pyplot, laid out by constrained layout
+    (legends and labels outside the axes included: :func:`save` draws the figure once)."""
     fig = Figure(figsize=figsize, layout="constrained")
     return fig, fig.subplots(*grid, **kwargs)
 
@@ -66,7 +68,7 @@ def tracking_figure(result, title: str | None = None):
     position = [i for i, (_, unit) in enumerate(coords) if unit == "m"]
     orientation = [i for i, (_, unit) in enumerate(coords) if unit == "rad"]
     panels = 3 if orientation else 2
-    fig, axes = _subplots(1, panels, figsize=(5 * panels, 4))
+    fig, axes = subplots(1, panels, figsize=(5 * panels, 4))
     ax_phase, ax_err = axes[0], axes[1]
     err, err_dot = result.error, result.error_dot
     for i in position:
@@ -102,7 +104,7 @@ def inputs_figure(results, zoom_after: float = 0.1):
     ``zoom_after`` s on, on their own scale, so that the torques after the
     first instant (Case 1 starts at about 1000 N·m) can be read.
     """
-    fig, axes = _subplots(2, len(results), figsize=(5 * len(results), 6.5), squeeze=False)
+    fig, axes = subplots(2, len(results), figsize=(5 * len(results), 6.5), squeeze=False)
     for col, (result, letter) in enumerate(zip(results, "abcdefgh", strict=False)):
         later = result.t >= zoom_after
         title = f"({letter}) {_TITLES.get(result.controller, result.controller)}: {_label(result)}"
@@ -120,7 +122,7 @@ def inputs_figure(results, zoom_after: float = 0.1):
 
 def path_figure(results):
     """The end-effector paths beside the desired one, in the first two position coordinates."""
-    fig, ax = _subplots(figsize=(5.5, 5))
+    fig, ax = subplots(figsize=(5.5, 5))
     (a, _), (b, _) = _coordinates(results[0])[:2]
     ax.plot(results[0].x_d[:, 0], results[0].x_d[:, 1], "k--", lw=1, label="desired")
     for result in results:
@@ -144,7 +146,7 @@ def timing_figure(timings, title: str, reference=None):
     reference : (float, str), optional
         A vertical line and its label, e.g. ``(1000.0, "1 kHz period")``.
     """
-    fig, ax = _subplots(figsize=(8, 0.42 * len(timings) + 1.5))
+    fig, ax = subplots(figsize=(8, 0.42 * len(timings) + 1.5))
     timings = timings[::-1]
     medians = [t.median for t in timings]
     spread = [[t.median - t.q1 for t in timings], [t.q3 - t.median for t in timings]]
@@ -175,7 +177,7 @@ def sweep_line_figure(frame, field: str, unit: str):
     One line per scenario name (the controller's, unless the sweep named it);
     the other varied fields are pooled with the seeds (median over all of them).
     """
-    fig, ax = _subplots(figsize=(8.5, 4))
+    fig, ax = subplots(figsize=(8.5, 4))
     pooled = frame.groupby(["name", field]).size().max() > 1
     any_failed = bool((frame["status"] != "complete").any())
     for name, rows in frame.groupby("name", sort=False):
@@ -213,7 +215,7 @@ def sweep_heatmap_figure(frame, fields, name: str, units=None):
     grid = np.full((len(ys), len(xs)), np.nan)
     for (x, y), value in median.items():
         grid[ys.index(y), xs.index(x)] = value
-    fig, ax = _subplots(figsize=(6, 4.5))
+    fig, ax = subplots(figsize=(6, 4.5))
     finite = grid[np.isfinite(grid)]
     norm = LogNorm(vmin=max(finite.min(), 1e-4), vmax=finite.max()) if finite.size else None
     # the grid values as categories, evenly spaced: a sweep's values are discrete
@@ -241,7 +243,7 @@ def compare_figure(frame):
     gravity reading.  (b) is a Pareto plot: RMS error over the last third
     against ∫ uᵀu dt, each run a point (the lower left is better on both).
     """
-    fig, (ax_err, ax_pareto) = _subplots(1, 2, figsize=(13, 4.8))
+    fig, (ax_err, ax_pareto) = subplots(1, 2, figsize=(13, 4.8))
     done = frame[frame["status"] == "complete"]
     controllers = list(dict.fromkeys(frame["controller"]))
     colors = {c: f"C{i % 10}" for i, c in enumerate(controllers)}
@@ -281,7 +283,7 @@ def ripple_figure(panels, title: str):
     ripple (N·m) shape (N, n), label of the step).
     """
     n = panels[0][1][0][1].shape[1]
-    fig, axes = _subplots(len(panels), n, figsize=(5.5 * n, 2.6 * len(panels)), squeeze=False)
+    fig, axes = subplots(len(panels), n, figsize=(5.5 * n, 2.6 * len(panels)), squeeze=False)
     for row, (run, traces) in enumerate(panels):
         for (t, high, step), style in zip(traces, ("-", "--", ":"), strict=False):
             for j in range(n):
@@ -307,7 +309,7 @@ def kd_gamma_p_figure(rows, readings):
 
     factors = sorted({k[1] for k in rows})
     gammas = sorted({k[2] for k in rows})
-    fig, axes = _subplots(1, len(readings), figsize=(5.2 * len(readings), 4.2), squeeze=False)
+    fig, axes = subplots(1, len(readings), figsize=(5.2 * len(readings), 4.2), squeeze=False)
     values = [r["rms_error_m"] * 1e3 for r in rows.values()]
     norm = LogNorm(vmin=max(min(values), 1e-4), vmax=max(values))
     for ax, (reading, label) in zip(axes[0], readings.items(), strict=True):

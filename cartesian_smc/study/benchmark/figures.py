@@ -6,6 +6,7 @@ import textwrap
 
 import numpy as np
 
+from ...view.plots import subplots
 from .leaderboard import BOOTSTRAP, _errors
 
 __all__ = ["error_level_figure", "robustness_figure"]
@@ -20,10 +21,8 @@ def error_level_figure(frame, robot: str):
 
     One colour per controller; Table 2's gains dashed.
     """
-    import matplotlib.pyplot as plt
-
     rows = frame[(frame["robot"] == robot) & (frame["family"] == "error")]
-    fig, ax = plt.subplots(figsize=(8.5, 4.2))
+    fig, ax = subplots(figsize=(8.5, 4.2))
     rng = np.random.default_rng(0)
     colors = {c: f"C{i % 10}" for i, c in enumerate(dict.fromkeys(rows["controller"]))}
     for (controller, source), part in rows.groupby(["controller", "source"], sort=False):
@@ -58,10 +57,8 @@ def error_level_figure(frame, robot: str):
 
 def robustness_figure(table, robot: str, formula: str):
     """The robustness score of each leaderboard row, ranked."""
-    import matplotlib.pyplot as plt
-
     rows = table[table["robot"] == robot]
-    fig, ax = plt.subplots(figsize=(8.5, 0.45 * len(rows) + 1.4))
+    fig, ax = subplots(figsize=(8.5, 0.45 * len(rows) + 1.4))
     labels = [_label(c, s) for c, s in zip(rows["controller"], rows["source"], strict=True)]
     y = np.arange(len(rows))[::-1]
     ax.barh(y, rows["robustness"], color="tab:blue", alpha=0.8)

@@ -81,10 +81,11 @@ CLASSES = {
 #: noise (LSB 2π/2¹⁶ = 9.6e-5 rad, σ = LSB/√12), σ_v = 1.5e-3 rad/s that of q̇
 #: (√2 σ_q / dt = 0.039 rad/s before the filter, 1.2e-3 after a bilinear and 1.8e-3
 #: after a forward-Euler first-order filter, measured on 4·10⁵ samples).  Today's arms
-#: carry 17–20-bit encoders, so this is the noisy side; a 14-bit encoder (1.1e-4 rad,
-#: 5–7e-3 rad/s) makes every tuned controller of the paper's arm chatter (the full
-#: protocol, measured).  The two noises are drawn white and independent: the filter's
-#: lag (16 ms at 10 Hz) and the correlation between q and q̇ are not modelled.
+#: carry 17–20-bit encoders, so this is the noisy side.  Under it every *tuned*
+#: controller of the paper's arm chatters by the report's measure (torque ripple 1.8–9 %
+#: of the effort limit, medians of the full protocol) while tracking to 0.15–0.75 mm:
+#: the search sees no noise.  The two noises are drawn white and independent: the
+#: filter's lag (16 ms at 10 Hz) and the correlation between q and q̇ are not modelled.
 PERTURBATIONS = {
     "noise": {"noise_q": 2.8e-5, "noise_v": 1.5e-3},  # rad, rad/s; seeded by the case's seed
     "digital": {"control_dt": 4e-3},  # s: 250 Hz, torque held between samples
