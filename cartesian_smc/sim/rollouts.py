@@ -21,6 +21,7 @@ numbers whichever batch it runs in.
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -129,6 +130,44 @@ def _desired(dt, steps):
     return desired
 
 
+def _within(S, nq: int, n: int, max_speed: float) -> bool:
+    """Whether every row of S is finite with its joint speeds within ``max_speed``.
+
+    Three reductions of the whole batch, the check of every step: a non-finite
+    entry makes the sum non-finite (a finite sum's overflow only sends the step to
+    :func:`_diverged`, which finds no row), a NaN speed fails both comparisons.
+    """
+    V = S[:, nq : nq + n]
+    return bool(V.max() <= max_speed and V.min() >= -max_speed and math.isfinite(S.sum()))
+
+
+def _diverged(S, nq: int, n: int, max_speed: float, t: float, dt: float):
+    """The rows of S (after the step from t) that are not finite or turn too fast, and why.
+
+    Returns
+    -------
+    bad : list of int
+        The rows, in order (possibly none).
+    errors : list of tuple
+        Per row of ``bad``: (message, None, its state).
+    """
+    speed = np.abs(S[:, nq : nq + n]).max(axis=1)
+    finite = np.isfinite(S).all(axis=1)
+    bad = np.flatnonzero(~(finite & (speed <= max_speed))).tolist()
+    t_bad = t + dt
+    errors = [
+        (
+            f"simulation diverged at t = {t_bad:.6g} s: state s = (q, v, z) = "
+            f"{format_vector(S[b, : nq + n])} ... (joint speed {speed[b]:.3g} "
+            f"rad/s, limit {max_speed:g}); the result up to t = {t:.6g} s is kept",
+            None,
+            S[b],
+        )
+        for b in bad
+    ]
+    return bad, errors
+
+
 def simulate_batch(
     runs, *, dt: float, steps: int, max_speed: float = MAX_SPEED, stepper=None
 ) -> list:
@@ -225,22 +264,10 @@ def simulate_batch(
                 record.add(k, alive, S, X, Xdot, U)
             if k == steps or not len(alive):
                 break
-            speed = np.abs(S_next[:, nq : nq + n]).max(axis=1)
-            finite = np.isfinite(S_next).all(axis=1)
-            bad = np.flatnonzero(~(finite & (speed <= max_speed))).tolist()
-            if bad:
-                t_bad = t + dt
-                errors = [
-                    (
-                        f"simulation diverged at t = {t_bad:.6g} s: state s = (q, v, z) = "
-                        f"{format_vector(S_next[b, : nq + n])} ... (joint speed {speed[b]:.3g} "
-                        f"rad/s, limit {max_speed:g}); the result up to t = {t:.6g} s is kept",
-                        None,
-                        S_next[b],
-                    )
-                    for b in bad
-                ]
-                stop(bad, t_bad, errors)
+            if not _within(S_next, nq, n, max_speed):  # then find the rows, and why
+                bad, errors = _diverged(S_next, nq, n, max_speed, t, dt)
+                if bad:
+                    stop(bad, t + dt, errors)
             S = S_next
     except KeyboardInterrupt:
         message = f"interrupted at t = {t:.6g} s (Ctrl-C or SIGTERM)"

@@ -137,7 +137,8 @@ def one_row(step, sample, failed, plant):
         except Exception as exc:  # noqa: BLE001 - the run stops with its error
             failed.setdefault(0, exc)
             return np.full(S.shape, np.nan), nan_outputs()
-        return s_next[None], tuple(o[None] for o in outputs)
+        x, xdot, u = outputs
+        return s_next[None], (x[None], xdot[None], u[None])
 
     def one_sample(k, t, S):
         try:
@@ -145,7 +146,8 @@ def one_row(step, sample, failed, plant):
         except Exception as exc:  # noqa: BLE001 - the run stops with its error
             failed.setdefault(0, exc)
             return nan_outputs()
-        return tuple(o[None] for o in outputs)
+        x, xdot, u = outputs
+        return x[None], xdot[None], u[None]
 
     return one_step, one_sample
 

@@ -107,33 +107,39 @@ class OneRow:
 
     def __init__(self, task):
         self.task = task
-        self._arguments = None
+        self._arguments = self._shape = self._ends = None  # (m, n) and the buffer's ends
 
     def _one(self, q, v=None):
-        """(x, J, J̇) at one configuration: task_rows for B = 1, its buffer sliced."""
+        """task_rows' buffer for B = 1: x, J and J̇ (zeros without v), flat, one after another."""
         if self._arguments is None:
             self._arguments = _KernelRows([self.task])._arguments
+            m, n = self.task.m, self.task.model.nv
+            self._shape, self._ends = (m, n), (m, m + m * n, m + 2 * m * n)
         Q = np.ascontiguousarray(q, dtype=float)[None]
         with_velocity = v is not None
         V = np.ascontiguousarray(v, dtype=float)[None] if with_velocity else Q
         out, refused = task_rows(Q, V, with_velocity, *self._arguments)
         if refused:
             raise OrientationSingularityError(out[-1], MAX_ROTATION_ANGLE)
-        m, mn = self.task.m, self.task.m * self.task.model.nv
-        shape = (m, mn // m)
-        return out[:m], out[m : m + mn].reshape(shape), out[m + mn : m + 2 * mn].reshape(shape)
+        return out
 
     def position_jacobian(self, q):
         """(x, J) at q: shapes (m,) and (m, n)."""
-        return self._one(q)[:2]
+        out = self._one(q)
+        e0, e1, _ = self._ends
+        return out[:e0], out[e0:e1].reshape(self._shape)
 
     def jacobian(self, q):
         """J(q), shape (m, n)."""
-        return self._one(q)[1]
+        out = self._one(q)
+        e0, e1, _ = self._ends
+        return out[e0:e1].reshape(self._shape)
 
     def kinematics(self, q, v):
         """(J, J̇) at (q, q̇), each of shape (m, n)."""
-        return self._one(q, v)[1:]
+        out = self._one(q, v)
+        e0, e1, e2 = self._ends
+        return out[e0:e1].reshape(self._shape), out[e1:e2].reshape(self._shape)
 
 
 class _KernelRows:
