@@ -65,38 +65,46 @@ def batch_group(plant, controller) -> tuple:
 
 
 class _Record:
-    """Every row's samples, preallocated: state, measurements and torque per step."""
+    """Every row's samples, preallocated: state, measurements and torque per step.
+
+    One array, a sample being (s, x, ẋ, u) side by side, so that a step is
+    recorded by one assignment; :meth:`fields` cuts a row's samples apart.
+    """
 
     def __init__(self, runs, states, steps, m):
         rows, width = states.shape
         n = runs[0].plant.n
-        self.s = np.full((rows, steps + 1, width), np.nan)
-        self.x = np.full((rows, steps + 1, m), np.nan)
-        self.xdot = np.full((rows, steps + 1, m), np.nan)
-        self.u = np.full((rows, steps + 1, n), np.nan)
+        self._ends = (width, width + m, width + 2 * m, width + 2 * m + n)
+        self.samples = np.full((rows, steps + 1, self._ends[-1]), np.nan)
         self.count = np.zeros(rows, dtype=int)
 
     def add(self, k, rows, S, X, Xdot, U):
         if len(rows) == len(self.count):  # every row: a slice, cheaper than an index array
             rows = slice(None)
-        self.s[rows, k], self.x[rows, k], self.xdot[rows, k], self.u[rows, k] = S, X, Xdot, U
+        self.samples[rows, k] = np.concatenate((S, X, Xdot, U), axis=1)
         self.count[rows] = k + 1
+
+    def fields(self, row):
+        """(s, x, ẋ, u) of a row's recorded samples, each a copy of shape (count, ·)."""
+        samples = self.samples[row, : self.count[row]]
+        starts = (0, *self._ends[:-1])
+        return tuple(samples[:, a:b].copy() for a, b in zip(starts, self._ends, strict=True))
 
 
 def _result(run, record, row, dt, desired, status="complete", message=""):
     """The :class:`Result` of one row from what was recorded of it."""
     plant, controller = run.plant, run.controller
     count, nq, n = record.count[row], plant.nq, plant.n
-    s = record.s[row, :count].copy()
+    s, x, xdot, u = record.fields(row)
     x_d, xdot_d = desired(run.trajectory, count)
     return Result(
         t=(np.arange(count) * dt).tolist(),
         q=s[:, :nq],
         v=s[:, nq : nq + n],
         z=s[:, nq + n :],
-        x=record.x[row, :count].copy(),
-        xdot=record.xdot[row, :count].copy(),
-        u=record.u[row, :count].copy(),
+        x=x,
+        xdot=xdot,
+        u=u,
         x_d=x_d,
         xdot_d=xdot_d,
         controller=controller.name,
