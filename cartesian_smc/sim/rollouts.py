@@ -145,8 +145,14 @@ def _within(S, nq: int, n: int, max_speed: float) -> bool:
     entry makes the sum non-finite (a finite sum's overflow only sends the step to
     :func:`_diverged`, which finds no row), a NaN speed fails both comparisons.
     """
-    V = S[:, nq : nq + n]
-    return bool(V.max() <= max_speed and V.min() >= -max_speed and math.isfinite(S.sum()))
+    V = S[:, nq : nq + n]  # the ufuncs' reduce: the methods' Python wrappers cost as much
+    return bool(
+        _MAX(V, None) <= max_speed and _MIN(V, None) >= -max_speed
+        and math.isfinite(_SUM(S, None))
+    )
+
+
+_MAX, _MIN, _SUM = np.maximum.reduce, np.minimum.reduce, np.add.reduce
 
 
 def _diverged(S, nq: int, n: int, max_speed: float, t: float, dt: float):
