@@ -21,7 +21,9 @@ from ..model.tasks import TaskRows
 from ..numerics.batching import RowLaw
 from ..numerics.integrators import rk4_step
 
-__all__ = ["PlantDynamics", "law_of", "loop", "plus_of", "note", "one_row", "ideal"]
+__all__ = [
+    "PlantDynamics", "law_of", "loop", "plus_of", "note", "interrupted", "one_row", "ideal",
+]
 
 
 def law_of(controllers):
@@ -89,6 +91,7 @@ def loop(plants, controllers, failed=None):
                 xdot = np.matvec(J, v)
                 u, zdot, failures = law(t, q, v, x, xdot, z)
             except Exception as exc:  # noqa: BLE001 - the run stops with its error
+                interrupted(exc)
                 failures = {0: exc}
             if failures:  # the run stops; NaN carries the step to its end
                 failed.setdefault(0, failures[0])
@@ -119,6 +122,17 @@ def note(failed: dict, failures: dict) -> None:
         failed.setdefault(row, exc)
 
 
+def interrupted(exc: Exception) -> None:
+    """Raise KeyboardInterrupt if ``exc`` is a Ctrl-C in disguise, else nothing.
+
+    A SIGINT that lands while numba boxes a kernel's result comes out of the
+    call as a ``SystemError`` caused by the KeyboardInterrupt; a run's error
+    handler must not take it for the run's own failure.
+    """
+    if isinstance(exc.__cause__, KeyboardInterrupt):
+        raise KeyboardInterrupt from exc
+
+
 def one_row(step, sample, failed, plant):
     """A single run's unbatched ``step(k, t, s)`` and ``sample`` as a stepper's batch of one.
 
@@ -135,6 +149,7 @@ def one_row(step, sample, failed, plant):
         try:
             s_next, outputs = step(k, t, S[0])
         except Exception as exc:  # noqa: BLE001 - the run stops with its error
+            interrupted(exc)
             failed.setdefault(0, exc)
             return np.full(S.shape, np.nan), nan_outputs()
         x, xdot, u = outputs
@@ -144,6 +159,7 @@ def one_row(step, sample, failed, plant):
         try:
             outputs = sample(k, t, S[0])
         except Exception as exc:  # noqa: BLE001 - the run stops with its error
+            interrupted(exc)
             failed.setdefault(0, exc)
             return nan_outputs()
         x, xdot, u = outputs
