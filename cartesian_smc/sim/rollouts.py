@@ -21,6 +21,7 @@ numbers whichever batch it runs in.
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -64,38 +65,46 @@ def batch_group(plant, controller) -> tuple:
 
 
 class _Record:
-    """Every row's samples, preallocated: state, measurements and torque per step."""
+    """Every row's samples, preallocated: state, measurements and torque per step.
+
+    One array, a sample being (s, x, ẋ, u) side by side, so that a step is
+    recorded by one assignment; :meth:`fields` cuts a row's samples apart.
+    """
 
     def __init__(self, runs, states, steps, m):
         rows, width = states.shape
         n = runs[0].plant.n
-        self.s = np.full((rows, steps + 1, width), np.nan)
-        self.x = np.full((rows, steps + 1, m), np.nan)
-        self.xdot = np.full((rows, steps + 1, m), np.nan)
-        self.u = np.full((rows, steps + 1, n), np.nan)
+        self._ends = (width, width + m, width + 2 * m, width + 2 * m + n)
+        self.samples = np.full((rows, steps + 1, self._ends[-1]), np.nan)
         self.count = np.zeros(rows, dtype=int)
 
     def add(self, k, rows, S, X, Xdot, U):
         if len(rows) == len(self.count):  # every row: a slice, cheaper than an index array
             rows = slice(None)
-        self.s[rows, k], self.x[rows, k], self.xdot[rows, k], self.u[rows, k] = S, X, Xdot, U
+        self.samples[rows, k] = np.concatenate((S, X, Xdot, U), axis=1)
         self.count[rows] = k + 1
+
+    def fields(self, row):
+        """(s, x, ẋ, u) of a row's recorded samples, each a copy of shape (count, ·)."""
+        samples = self.samples[row, : self.count[row]]
+        starts = (0, *self._ends[:-1])
+        return tuple(samples[:, a:b].copy() for a, b in zip(starts, self._ends, strict=True))
 
 
 def _result(run, record, row, dt, desired, status="complete", message=""):
     """The :class:`Result` of one row from what was recorded of it."""
     plant, controller = run.plant, run.controller
     count, nq, n = record.count[row], plant.nq, plant.n
-    s = record.s[row, :count].copy()
+    s, x, xdot, u = record.fields(row)
     x_d, xdot_d = desired(run.trajectory, count)
     return Result(
         t=(np.arange(count) * dt).tolist(),
         q=s[:, :nq],
         v=s[:, nq : nq + n],
         z=s[:, nq + n :],
-        x=record.x[row, :count].copy(),
-        xdot=record.xdot[row, :count].copy(),
-        u=record.u[row, :count].copy(),
+        x=x,
+        xdot=xdot,
+        u=u,
         x_d=x_d,
         xdot_d=xdot_d,
         controller=controller.name,
@@ -127,6 +136,50 @@ def _desired(dt, steps):
         return x_d[:count], xdot_d[:count]
 
     return desired
+
+
+def _within(S, nq: int, n: int, max_speed: float) -> bool:
+    """Whether every row of S is finite with its joint speeds within ``max_speed``.
+
+    Three reductions of the whole batch, the check of every step: a non-finite
+    entry makes the sum non-finite (a finite sum's overflow only sends the step to
+    :func:`_diverged`, which finds no row), a NaN speed fails both comparisons.
+    """
+    V = S[:, nq : nq + n]  # the ufuncs' reduce: the methods' Python wrappers cost as much
+    return bool(
+        _MAX(V, None) <= max_speed and _MIN(V, None) >= -max_speed
+        and math.isfinite(_SUM(S, None))
+    )
+
+
+_MAX, _MIN, _SUM = np.maximum.reduce, np.minimum.reduce, np.add.reduce
+
+
+def _diverged(S, nq: int, n: int, max_speed: float, t: float, dt: float):
+    """The rows of S (after the step from t) that are not finite or turn too fast, and why.
+
+    Returns
+    -------
+    bad : list of int
+        The rows, in order (possibly none).
+    errors : list of tuple
+        Per row of ``bad``: (message, None, its state).
+    """
+    speed = np.abs(S[:, nq : nq + n]).max(axis=1)
+    finite = np.isfinite(S).all(axis=1)
+    bad = np.flatnonzero(~(finite & (speed <= max_speed))).tolist()
+    t_bad = t + dt
+    errors = [
+        (
+            f"simulation diverged at t = {t_bad:.6g} s: state s = (q, v, z) = "
+            f"{format_vector(S[b, : nq + n])} ... (joint speed {speed[b]:.3g} "
+            f"rad/s, limit {max_speed:g}); the result up to t = {t:.6g} s is kept",
+            None,
+            S[b],
+        )
+        for b in bad
+    ]
+    return bad, errors
 
 
 def simulate_batch(
@@ -225,22 +278,10 @@ def simulate_batch(
                 record.add(k, alive, S, X, Xdot, U)
             if k == steps or not len(alive):
                 break
-            speed = np.abs(S_next[:, nq : nq + n]).max(axis=1)
-            finite = np.isfinite(S_next).all(axis=1)
-            bad = np.flatnonzero(~(finite & (speed <= max_speed))).tolist()
-            if bad:
-                t_bad = t + dt
-                errors = [
-                    (
-                        f"simulation diverged at t = {t_bad:.6g} s: state s = (q, v, z) = "
-                        f"{format_vector(S_next[b, : nq + n])} ... (joint speed {speed[b]:.3g} "
-                        f"rad/s, limit {max_speed:g}); the result up to t = {t:.6g} s is kept",
-                        None,
-                        S_next[b],
-                    )
-                    for b in bad
-                ]
-                stop(bad, t_bad, errors)
+            if not _within(S_next, nq, n, max_speed):  # then find the rows, and why
+                bad, errors = _diverged(S_next, nq, n, max_speed, t, dt)
+                if bad:
+                    stop(bad, t + dt, errors)
             S = S_next
     except KeyboardInterrupt:
         message = f"interrupted at t = {t:.6g} s (Ctrl-C or SIGTERM)"
