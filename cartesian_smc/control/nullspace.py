@@ -222,15 +222,13 @@ def reference_velocity(rows, J, Q, rcond_min, label, failed, X_r):
         solver = RowFactors(J, Q, rcond_min, label, failed)
         return solver.solve(X_r), solver
     solver = rows.inverse(J, Q, rcond_min, label, failed)
-    v_r = solver.solve(X_r)
-    if rows.redundant:
-        v_r = v_r + solver.project(rows.velocity(Q))  # (N3)
-    return v_r, solver
+    if rows.redundant:  # (N3): Ĵ^# Ẋ_r + N q̇₀, one compiled pass
+        return solver.reference(X_r, rows.velocity(Q)), solver
+    return solver.solve(X_r), solver
 
 
 def reference_acceleration(rows, solver, b, V):
     """q̈_r = Ĵ⁻¹ b (square), else (N4): Ĵ^# b + N q̈₀, with b = Ẍ_r − J̇̂ q̇_r."""
-    a_r = solver.solve(b)
     if rows is not None and rows.redundant:
-        a_r = a_r + solver.project(rows.velocity_dot(V))  # (N4)
-    return a_r
+        return solver.reference(b, rows.velocity_dot(V))  # (N4)
+    return solver.solve(b)

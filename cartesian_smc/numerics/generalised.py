@@ -15,11 +15,21 @@ trades accuracy for a bounded norm near a singularity, and J N = λ² (J W⁻¹ 
 + λ²I)⁻¹ J ≠ 0.  A square J with λ > 0 takes the same formula (N is then
 not a projector and is not used).
 
-Conditioning: a wide J is refused when σ_min(J)/σ_max(J) < ``rcond_min``
-(the 2-norm reciprocal condition number, from an SVD; square Jacobians are
-checked by :mod:`.linalg`'s LU-based estimate instead).  With λ > 0 nothing is
-refused but non-finite matrices: damping is what carries a run through
-a singular configuration.
+Conditioning: an undamped wide J is refused when σ_min(J)/σ_max(J) < ``rcond_min``
+(the 2-norm reciprocal condition number; square Jacobians are checked by
+:mod:`.linalg`'s LU-based estimate instead).  The decision is the SVD's, taken
+cheaply first: a compiled lower bound of (σ_min/σ_max)² from G = J Jᵀ,
+1/(tr(G⁻¹) ‖G‖_F), accepts a row when it reaches rcond_min² (with a margin
+for rounding, :data:`~.kernels.generalised.MARGIN`); it is within a factor
+m^{3/2} of (σ_min/σ_max)², so only rows within that factor of the
+threshold (or non-finite) take an SVD, which decides and gives the message its
+σ_min.  With λ > 0 nothing is refused but non-finite matrices (row by row):
+damping is what carries a run through a singular configuration.
+
+The factors of W (LU), of the gram J W⁻¹ Jᵀ + λ² I (LU) and every solve
+against them are :mod:`.kernels.generalised`'s compiled kernels over the
+batch (:mod:`.kernels.lu`'s factor and solve inlined); a single Jacobian is a
+batch of one.
 """
 
 from __future__ import annotations
@@ -27,49 +37,17 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import SingularJacobianError
+from .kernels.generalised import MARGIN, apply_generalised, factor_generalised
 from .linalg import factor_checked, lu_solve
 
-__all__ = ["GeneralisedInverse", "rank_failures", "solve_any"]
-
-
-def rank_failures(J, Q, rcond_min, label: str = "J", failed=None) -> dict:
-    """``{row: SingularJacobianError}`` of the rows whose σ_min/σ_max is below ``rcond_min``.
-
-    Parameters
-    ----------
-    J : ndarray, shape (B, m, n) or (m, n)
-        Jacobians, one per row (or one unbatched, row 0).
-    Q : ndarray, shape (B, nq) or (nq,)
-        Configurations, for the messages.
-    rcond_min : ndarray, shape (B,), or float
-    failed : dict, optional
-        Rows that already failed; kept first.
-    """
-    failures = dict(failed) if failed else {}
-    Js, Qs = (J[None], Q[None]) if J.ndim == 2 else (J, Q)
-    limits = np.broadcast_to(rcond_min, (len(Js),))
-    with np.errstate(invalid="ignore"):
-        try:
-            sigma = np.linalg.svd(Js, compute_uv=False)
-        except np.linalg.LinAlgError:  # a non-finite row: row by row
-            sigma = np.array([_sigma(A) for A in Js])
-        rcond = sigma[:, -1] / sigma[:, 0]
-    for b in np.flatnonzero(~(rcond >= limits)).tolist():
-        failures.setdefault(
-            b, SingularJacobianError(Qs[b], float(sigma[b, -1]), float(rcond[b]), limits[b], label)
-        )
-    return failures
-
-
-def _sigma(A):
-    try:
-        return np.linalg.svd(A, compute_uv=False)
-    except np.linalg.LinAlgError:
-        return np.full(min(A.shape), np.nan)
+__all__ = ["GeneralisedInverse", "solve_any"]
 
 
 class GeneralisedInverse:
     """J^# of (G1) and N of (G2), one per row of a batch, with the failed rows reported.
+
+    The factors, the rank bound and the solves are :mod:`.kernels.generalised`'s
+    compiled kernels; a single Jacobian is a batch of one.
 
     Parameters
     ----------
@@ -95,35 +73,69 @@ class GeneralisedInverse:
     """
 
     def __init__(self, J, Q, rcond_min, label="J", failed=None, weight=None, damping=0.0):
-        damping = np.asarray(damping, dtype=float)
-        undamped = damping == 0.0
-        if np.all(undamped):
-            self.failures = rank_failures(J, Q, rcond_min, label, failed)
-        else:
-            self.failures = dict(failed) if failed else {}
-            bad = ~np.isfinite(J).reshape(len(J) if J.ndim == 3 else 1, -1).all(axis=1)
-            for b in np.flatnonzero(bad).tolist():
-                self.failures.setdefault(b, ValueError(f"{label} is not finite"))
-        m = J.shape[-2]
-        if self.failures:
-            J = J.copy()
-            J[list(self.failures) if J.ndim == 3 else ...] = np.eye(m, J.shape[-1])
-        JT = np.swapaxes(J, -1, -2)
-        WJT = JT if weight is None else np.linalg.solve(weight, JT)  # W⁻¹Jᵀ
-        lam2 = (damping**2)[..., None, None] if damping.ndim else damping**2
-        gram = J @ WJT + lam2 * np.eye(m)  # J W⁻¹ Jᵀ + λ² I
-        self._J, self._WJT, self._gram = J, WJT, gram
+        self._one = J.ndim == 2
+        Js = np.ascontiguousarray(J[None] if self._one else J, dtype=float)
+        B = len(Js)
+        limits = np.ascontiguousarray(np.broadcast_to(rcond_min, (B,)), dtype=float)
+        lam = np.ascontiguousarray(np.broadcast_to(damping, (B,)), dtype=float)
+        weighted = weight is not None
+        W = Js  # not read without a weight
+        if weighted:
+            W = np.ascontiguousarray(np.broadcast_to(weight, (B,) + weight.shape[-2:]), dtype=float)
+        self._factors, bound, undecided = factor_generalised(Js, W, weighted, lam, limits)
+        self.failures = dict(failed) if failed else {}
+        if undecided:
+            Qs = Q[None] if self._one else Q
+            for b in np.flatnonzero(~(bound >= limits**2 * (1.0 + MARGIN))).tolist():
+                if b not in self.failures:
+                    error = _refusal(Js[b], Qs[b], limits[b], lam[b], label)
+                    if error is not None:
+                        self.failures[b] = error
+        ok = np.ones(B, dtype=bool)
+        ok[list(self.failures)] = False
+        self._J, self._ok = Js, ok
+
+    def reference(self, b, y):
+        """J^# b + N y = y + J^# (b − J y) per row, (G1)–(G2): shape (B, n) (or (n,)).
+
+        NaN in the rows that failed.
+
+        Parameters
+        ----------
+        b : ndarray, shape (B, m) or (m,)
+            Task-space vectors (m/s, rad/s, or their rates).
+        y : ndarray, shape (B, n) or (n,)
+            Joint-space vectors (rad/s, or their rates).
+        """
+        if self._one:
+            b, y = b[None], y[None]
+        b, y = np.ascontiguousarray(b), np.ascontiguousarray(y)
+        out = apply_generalised(self._factors, self._J, self._ok, b, y)
+        return out[0] if self._one else out
 
     def solve(self, b):
         """J^# b per row, (G1): shape (B, n) (or (n,)); NaN in the rows that failed."""
-        out = np.matvec(self._WJT, np.linalg.solve(self._gram, b[..., None])[..., 0])
-        if self.failures:
-            out[list(self.failures) if b.ndim == 2 else ...] = np.nan
-        return out
+        return self.reference(b, np.zeros(b.shape[:-1] + (self._J.shape[-1],)))
 
     def project(self, y):
         """N y = y − J^# J y per row, (G2): shape (B, n) (or (n,))."""
-        return y - self.solve(np.matvec(self._J, y))
+        return self.reference(np.zeros(y.shape[:-1] + (self._J.shape[-2],)), y)
+
+
+def _refusal(A, q, rcond_min, damping, label):
+    """The error of a row the bound did not accept, or None: the SVD's σ_min/σ_max decides."""
+    if not np.isfinite(A).all():
+        if damping != 0.0:
+            return ValueError(f"{label} is not finite")
+        return SingularJacobianError(q, np.nan, np.nan, rcond_min, label)
+    if damping != 0.0:
+        return None
+    sigma = np.linalg.svd(A, compute_uv=False)
+    with np.errstate(invalid="ignore"):
+        rcond = sigma[-1] / sigma[0]  # NaN for J = 0
+    if rcond >= rcond_min:
+        return None
+    return SingularJacobianError(q, float(sigma[-1]), float(rcond), rcond_min, label)
 
 
 def solve_any(A, b, q, rcond_min: float, label: str = "J"):
