@@ -6,6 +6,7 @@ import pytest
 from cartesian_smc.control import OperationalSpace, SlidingModeCartesian
 from cartesian_smc.control.gain_rules import default_gains
 from cartesian_smc.control.nullspace import NullSpaceRows, Redundancy, redundancy_for
+from cartesian_smc.errors import SingularJacobianError
 from cartesian_smc.model import load_robot
 from cartesian_smc.numerics.generalised import GeneralisedInverse
 from cartesian_smc.sim.simulator import simulate
@@ -42,6 +43,100 @@ def test_the_generalised_inverse_is_a_right_inverse_and_its_projector_moves_no_t
     inverse = GeneralisedInverse(J, q, robot.rcond_min, weight=H)
     N = np.array([inverse.project(e) for e in np.eye(7)]).T
     np.testing.assert_allclose(H @ N, N.T @ H, atol=1e-12)
+
+
+def _redundant_rows(name, rows=6, seed=0):
+    """The robot, ``rows`` configurations near its home and there its Jacobians and inertias."""
+    if name == "z1":  # its gripper joint unlocked (at 0): 7 joints, a 6-D task (its home
+        robot = load_robot(name, lock=())  # keeps the 6 coordinates of the locked arm)
+        home = np.append(robot.home, 0.0)
+    else:
+        robot = load_robot(name)
+        home = robot.home
+        robot = robot.with_reference(robot.placement(home).rotation)
+    assert robot.redundant
+    rng = np.random.default_rng(seed)
+    Q = home + 0.2 * rng.standard_normal((rows, robot.nq))
+    J = np.array([robot.jacobian(q) for q in Q])
+    H = np.array([robot.inertia(q) for q in Q])
+    return robot, Q, J, H
+
+
+@pytest.mark.parametrize("name", ["panda", "xarm7", "z1"])
+def test_the_compiled_generalised_inverse_is_the_formula_and_a_row_is_a_batch_of_one(name):
+    """(G1)–(G2) against NumPy's solves of the formula (weight I and H, damped and not)."""
+    robot, Q, J, H = _redundant_rows(name)
+    m, n = robot.m, robot.n
+    rng = np.random.default_rng(1)
+    b, y = rng.standard_normal((len(Q), m)), rng.standard_normal((len(Q), n))
+    for weight in (None, H):
+        for dls in (0.0, 0.05):
+            inverse = GeneralisedInverse(J, Q, robot.rcond_min, weight=weight, damping=dls)
+            assert inverse.failures == {}
+            got = inverse.reference(b, y), inverse.solve(b), inverse.project(y)
+            for r in range(len(Q)):
+                W = np.eye(n) if weight is None else weight[r]
+                WJT = np.linalg.solve(W, J[r].T)
+                J_sharp = WJT @ np.linalg.inv(J[r] @ WJT + dls**2 * np.eye(m))
+                N = np.eye(n) - J_sharp @ J[r]
+                want = J_sharp @ b[r] + N @ y[r], J_sharp @ b[r], N @ y[r]
+                one = GeneralisedInverse(J[r], Q[r], robot.rcond_min, weight=W if weight is not
+                                         None else None, damping=dls)
+                single = one.reference(b[r], y[r]), one.solve(b[r]), one.project(y[r])
+                for g, w, s in zip(got, want, single, strict=True):
+                    np.testing.assert_allclose(g[r], w, rtol=0, atol=1e-12)
+                    assert np.array_equal(s, g[r])
+
+
+def _with_singular_values(sigma, m=6, n=7, seed=2):
+    """A (m, n) matrix with the singular values ``sigma``."""
+    rng = np.random.default_rng(seed)
+    U = np.linalg.qr(rng.standard_normal((m, m)))[0]
+    V = np.linalg.qr(rng.standard_normal((n, n)))[0]
+    return U @ np.diag(sigma) @ V[:m]
+
+
+def test_the_rank_check_refuses_what_the_svd_refuses_row_by_row():
+    """σ_min/σ_max just below and above rcond_min, exactly singular, non-finite; damped rows."""
+    rcond_min = 1e-4
+    spread = np.array([2.0, 1.0, 0.7, 0.3, 0.1, 1.0])
+    rows = [_with_singular_values(spread * [1, 1, 1, 1, 1, s]) for s in
+            (2e-4 * 0.999, 2e-4 * 1.001, 0.0, 1.0, 3e-4, 0.5)]  # σ_min/σ_max = s/2 for the small
+    rows[3] = rows[3].copy()
+    rows[3][0, 0] = np.nan
+    J, Q = np.array(rows), np.zeros((6, 7))
+    inverse = GeneralisedInverse(J, Q, rcond_min)
+    assert sorted(inverse.failures) == [0, 2, 3]
+    for r, error in inverse.failures.items():
+        assert isinstance(error, SingularJacobianError)
+        if r != 3:
+            sigma = np.linalg.svd(J[r], compute_uv=False)
+            assert error.sigma_min == pytest.approx(sigma[-1], abs=1e-15)
+            assert error.rcond == pytest.approx(sigma[-1] / sigma[0], abs=1e-15)
+            assert "smallest singular value" in str(error)
+    out = inverse.reference(np.ones((6, 6)), np.ones((6, 7)))
+    assert np.isnan(out[[0, 2, 3]]).all() and np.isfinite(out[[1, 4, 5]]).all()
+    for r in range(6):  # a row alone is decided, and solved, as in the batch
+        one = GeneralisedInverse(J[r], Q[r], rcond_min)
+        assert bool(one.failures) == (r in inverse.failures)
+        np.testing.assert_array_equal(one.reference(np.ones(6), np.ones(7)), out[r])
+    damped = GeneralisedInverse(J, Q, rcond_min, damping=np.array([0.1, 0.1, 0.1, 0.1, 0, 0]))
+    assert sorted(damped.failures) == [3]  # damping carries the singular rows; NaN is refused
+    assert isinstance(damped.failures[3], ValueError)
+    assert np.isfinite(damped.solve(np.ones((6, 6)))[[0, 1, 2, 4, 5]]).all()
+
+
+def test_the_rank_bound_is_below_the_squared_ratio_and_within_m_to_the_three_halves():
+    from cartesian_smc.numerics.kernels.generalised import factor_generalised
+
+    robot, Q, J, H = _redundant_rows("panda", rows=16)
+    J = np.concatenate([J, [_with_singular_values(np.geomspace(1, 1e-3, 6))]])
+    ones = np.ones(len(J))
+    _, bound, undecided = factor_generalised(J, J, False, 0 * ones, 1e-4 * ones)
+    sigma = np.linalg.svd(J, compute_uv=False)
+    ratio2 = (sigma[:, -1] / sigma[:, 0]) ** 2
+    assert undecided == 0
+    assert np.all(bound <= ratio2 * (1 + 1e-12)) and np.all(bound >= ratio2 / 6**1.5)
 
 
 # Measured over t ≥ 5 s of a 10 s hold (dt = 2 ms) from 0.3 rad off the home in the null space:
