@@ -124,6 +124,10 @@ def test_the_rank_check_refuses_what_the_svd_refuses_row_by_row():
     assert sorted(damped.failures) == [3]  # damping carries the singular rows; NaN is refused
     assert isinstance(damped.failures[3], ValueError)
     assert np.isfinite(damped.solve(np.ones((6, 6)))[[0, 1, 2, 4, 5]]).all()
+    weight = np.array([np.eye(7), np.diag([1.0] * 6 + [-1.0])])  # the second not definite
+    weighted = GeneralisedInverse(J[[1, 4]], Q[:2], rcond_min, weight=weight)
+    assert list(weighted.failures) == [1]
+    assert isinstance(weighted.failures[1], np.linalg.LinAlgError)
 
 
 def test_the_rank_bound_is_below_the_squared_ratio_and_within_m_to_the_three_halves():

@@ -26,10 +26,12 @@ threshold (or non-finite) take an SVD, which decides and gives the message its
 σ_min.  With λ > 0 nothing is refused but non-finite matrices (row by row):
 damping is what carries a run through a singular configuration.
 
-The factors of W (LU), of the gram J W⁻¹ Jᵀ + λ² I (LU) and every solve
-against them are :mod:`.kernels.generalised`'s compiled kernels over the
-batch (:mod:`.kernels.lu`'s factor and solve inlined); a single Jacobian is a
-batch of one.
+The Cholesky factors of W and of the gram J W⁻¹ Jᵀ + λ² I (both symmetric
+positive definite) and every solve against them are
+:mod:`.kernels.generalised`'s compiled kernels over the batch; a single
+Jacobian is a batch of one.  A weight that is not positive definite is
+refused (:class:`numpy.linalg.LinAlgError`), and so is an undamped J whose
+gram is not numerically positive definite.
 """
 
 from __future__ import annotations
@@ -88,7 +90,7 @@ class GeneralisedInverse:
             Qs = Q[None] if self._one else Q
             for b in np.flatnonzero(~(bound >= limits**2 * (1.0 + MARGIN))).tolist():
                 if b not in self.failures:
-                    error = _refusal(Js[b], Qs[b], limits[b], lam[b], label)
+                    error = _refusal(Js[b], Qs[b], limits[b], lam[b], bound[b], label)
                     if error is not None:
                         self.failures[b] = error
         ok = np.ones(B, dtype=bool)
@@ -122,18 +124,25 @@ class GeneralisedInverse:
         return self.reference(np.zeros(y.shape[:-1] + (self._J.shape[-2],)), y)
 
 
-def _refusal(A, q, rcond_min, damping, label):
-    """The error of a row the bound did not accept, or None: the SVD's σ_min/σ_max decides."""
+def _refusal(A, q, rcond_min, damping, bound, label):
+    """The error of a row the bound did not accept, or None: the SVD's σ_min/σ_max decides.
+
+    A non-finite J, a weight that is not positive definite (``bound`` −inf)
+    and an undamped gram that is not numerically positive definite (``bound``
+    NaN: J numerically rank-deficient) are refused whatever ``rcond_min``.
+    """
     if not np.isfinite(A).all():
         if damping != 0.0:
             return ValueError(f"{label} is not finite")
         return SingularJacobianError(q, np.nan, np.nan, rcond_min, label)
+    if bound == -np.inf:
+        return np.linalg.LinAlgError(f"the weight of {label}^# is not positive definite")
     if damping != 0.0:
         return None
     sigma = np.linalg.svd(A, compute_uv=False)
     with np.errstate(invalid="ignore"):
         rcond = sigma[-1] / sigma[0]  # NaN for J = 0
-    if rcond >= rcond_min:
+    if rcond >= rcond_min and not np.isnan(bound):
         return None
     return SingularJacobianError(q, float(sigma[-1]), float(rcond), rcond_min, label)
 
