@@ -78,8 +78,7 @@ class GeneralisedInverse:
         self._one = J.ndim == 2
         Js = np.ascontiguousarray(J[None] if self._one else J, dtype=float)
         B = len(Js)
-        limits = np.ascontiguousarray(np.broadcast_to(rcond_min, (B,)), dtype=float)
-        lam = np.ascontiguousarray(np.broadcast_to(damping, (B,)), dtype=float)
+        limits, lam = _per_row(rcond_min, B), _per_row(damping, B)
         weighted = weight is not None
         W = Js  # not read without a weight
         if weighted:
@@ -94,7 +93,8 @@ class GeneralisedInverse:
                     if error is not None:
                         self.failures[b] = error
         ok = np.ones(B, dtype=bool)
-        ok[list(self.failures)] = False
+        if self.failures:
+            ok[list(self.failures)] = False
         self._J, self._ok = Js, ok
 
     def reference(self, b, y):
@@ -122,6 +122,12 @@ class GeneralisedInverse:
     def project(self, y):
         """N y = y − J^# J y per row, (G2): shape (B, n) (or (n,))."""
         return self.reference(np.zeros(y.shape[:-1] + (self._J.shape[-2],)), y)
+
+
+def _per_row(value, B):
+    """``value`` (a float, or one per row) as a contiguous float array of shape (B,)."""
+    a = np.asarray(value, dtype=float)
+    return a if a.shape == (B,) and a.flags.c_contiguous else np.full(B, a)
 
 
 def _refusal(A, q, rcond_min, damping, bound, label):
