@@ -41,13 +41,15 @@ class _OperationalLaw(TaskPDLaw):
         x_d, xdot_d, xddot_d = rows.reference(t)
         a_task = xddot_d - self._K_v * (Xdot - xdot_d) - self._K_p * (X - x_d)  # (O2)
         J_hat, J_hat_dot, failed = rows.kinematics(Q, V)
+        b = a_task - np.matvec(J_hat_dot, V)
         if null is None:
             factors = RowFactors(J_hat, Q, rows.rcond_min, "Ĵ", failed)
         else:  # J̄ = Ĥ⁻¹Ĵᵀ(ĴĤ⁻¹Ĵᵀ + λ²I)⁻¹
             factors = null.inverse(J_hat, Q, rows.rcond_min, "Ĵ", failed, rows.each("inertia", Q))
-        A = factors.solve(a_task - np.matvec(J_hat_dot, V))
         if null is not None and null.redundant:
-            A = A + factors.project(null.acceleration(Q, V))  # (N5)
+            A = factors.reference(b, null.acceleration(Q, V))  # (N5): J̄ b + N q̈₀, one pass
+        else:
+            A = factors.solve(b)
         U = rows.each("_rnea", Q, V, A)  # (O1), (O3): Ĥ a + Ĉ q̇ + ĝ; (N6)
         return U, rows.no_state(), factors.failures
 
