@@ -6,6 +6,7 @@ import pytest
 from cartesian_smc.errors import ModelError
 from cartesian_smc.model import Robot, load_robot
 from cartesian_smc.model.locking import parse_locks
+from cartesian_smc.study import Scenario, run
 
 
 def test_locks_parse_from_names_values_and_mappings():
@@ -74,3 +75,19 @@ def test_view_locks_the_joints_of_the_urdf_it_is_given():
     assert unlocked.n == 9 and unlocked.fingerprint != panda.fingerprint
     with pytest.raises(ValueError, match="--lock panda_finger_joint1 needs --urdf"):
         _robot(Namespace(urdf=None, lock=["panda_finger_joint1"]), None)
+
+
+@pytest.mark.parametrize("name, lock, joints", [
+    ("z1", (), 7),  # the gripper unlocked: it takes its default lock's position
+    ("panda", (), 9),
+    ("panda", ("panda_joint7", "panda_finger_joint1", "panda_finger_joint2"), 6),
+])
+def test_a_known_robot_with_other_locks_takes_its_home_joint_by_joint(name, lock, joints):
+    default = load_robot(name)
+    robot = load_robot(name, lock=lock)
+    assert robot.n == len(robot.home) == joints
+    names = [robot.model.names[j] for j in range(1, robot.model.njoints)]
+    by_name = dict(zip([default.model.names[j] for j in range(1, default.model.njoints)],
+                       default.home, strict=True)) | default.locked
+    np.testing.assert_array_equal(robot.home, [by_name[j] for j in names])
+    assert run(Scenario("case2", robot=name, lock=lock, duration=0.01)).status == "complete"

@@ -71,7 +71,8 @@ GRAVITIES = ("in_plane", "normal", "world", "none")
 class RobotSpec:
     """Defaults of a known robot: task frame, task, offset (m) in the frame, home and locks.
 
-    ``home`` holds one coordinate per joint (rad): a configuration away from
+    ``home`` holds one coordinate per joint the default locks leave (rad; with other
+    locks it is taken joint by joint, by name): a configuration away from
     singularities and inside the joint limits, about which default
     trajectories are placed.  ``lock`` names the joints locked by default
     (:mod:`.locking`: at their neutral position, moved into their limits).
@@ -309,12 +310,33 @@ def home_configuration(name: str, robot: Robot) -> np.ndarray:
     """
     known = KNOWN_ROBOTS.get(name)
     if known is not None:
-        return robot.configuration(known.home)
+        return robot.configuration(_known_home(name, robot))
     q0 = None if str(name).endswith(".urdf") else example_robot(name).q0
     if q0 is not None and len(q0) == robot.nq and _conditioning(robot, np.array(q0)) > 0:
         return np.array(q0, dtype=float)
     trials = [robot.clip_to_limits(robot.configuration(np.full(robot.n, d))) for d in HOME_TRIALS]
     return max(trials, key=lambda q: _conditioning(robot, q))  # the first of equals
+
+
+def _known_home(name: str, robot: Robot) -> tuple:
+    """A known robot's ``home``, one coordinate per joint of ``robot`` (rad).
+
+    ``home`` is given for the joints its default locks leave; a robot loaded with
+    other locks takes it joint by joint, by name: a joint it also locks is left
+    out, a joint locked by default but not here takes the default lock's position.
+    """
+    known = KNOWN_ROBOTS[name]
+    if set(robot.locked) == set(known.lock):
+        return known.home
+    default = _load(name, None, None, None, None, None, None)
+    by_name = dict(zip(_joint_names(default), known.home, strict=True))
+    by_name.update(default.locked)
+    return tuple(by_name[joint] for joint in _joint_names(robot))
+
+
+def _joint_names(robot: Robot) -> list:
+    """The names of the robot's joints, in the model's order (one coordinate each)."""
+    return [robot.model.names[j] for j in range(1, robot.model.njoints)]
 
 
 def _conditioning(robot: Robot, q) -> float:
