@@ -454,13 +454,16 @@ def test_ctrl_c_on_simulate_keeps_the_partial_run_and_exits_130(tmp_path, spawn)
 @pytest.mark.slow
 @pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_interrupting_a_sweep_leaves_no_worker_and_keeps_its_rows(tmp_path, sig, code, spawn):
+    # Rows are written as batches finish: 256 points are at least four batches of 64
+    # (sweep.batches.BATCH_SIZE), two after each other on each worker, so that the signal
+    # sent once the first rows are in lands while the second ones run.
     command = _sweep_cli(tmp_path)
     command[command.index("--workers") + 1] = "2"
-    command[command.index("param_error=-0.9:0.9:10")] = "param_error=-0.9:0.9:40"
+    command[command.index("param_error=-0.9:0.9:10")] = "param_error=-0.9:0.9:256"
     proc = spawn(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     assert _wait_for(lambda: len(_children(proc.pid)) >= 2, 30)
     rows = tmp_path / "rows.csv"
-    assert _wait_for(lambda: rows.exists() and len(rows.read_text().splitlines()) > 2, 60)
+    assert _wait_for(lambda: rows.exists() and len(rows.read_text().splitlines()) > 2, 120)
     workers = _children(proc.pid)
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=60)
@@ -470,7 +473,7 @@ def test_interrupting_a_sweep_leaves_no_worker_and_keeps_its_rows(tmp_path, sig,
     done = len(rows.read_text().splitlines()) - 1
     again = subprocess.run(command, capture_output=True, text=True, timeout=300)
     assert again.returncode == 0
-    assert len(rows.read_text().splitlines()) - 1 == 40 and done < 40
+    assert len(rows.read_text().splitlines()) - 1 == 256 and 0 < done < 256
 
 
 @pytest.mark.slow
