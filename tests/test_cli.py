@@ -153,7 +153,9 @@ def test_reproduce_ambiguities_writes_its_report(tmp_path, monkeypatch, capsys):
 def test_reproduce_end_to_end(tmp_path, capsys):
     assert main(["reproduce", "--out", str(tmp_path)]) == 0
     err = capsys.readouterr().err
-    assert "running the studies" in err  # one progress line per phase
+    # one progress line per phase: the runs (each distinct one once), the drawings, the benchmark
+    assert "experiments (2 gravity readings), each also at dt/2, the studies (150 runs)" in err
+    assert "drawing " in err and "benchmarking the 8 controllers" in err
     for reading in ("in_plane", "normal"):
         for stem in ("fig2_case1", "fig3_case2", "fig4_inputs", "fig5_tbg", "fig5_tbg_tuned",
                      "fig4_inputs_tuned", "paths"):

@@ -99,12 +99,14 @@ def add_parser(subparsers) -> None:
 def _scenario(args):
     """The scenario of ``simulate``: --scenario's (or the defaults), with the options given."""
     from ..study import Scenario
+    from ..study.scenario import ALL_CONTROLLERS
     from ..study.scenario_file import load_scenario
 
     base = load_scenario(args.scenario) if args.scenario else None
     controller = args.controller or (base.controller if base else None)
     if controller is None:
-        raise ValueError("give --controller (case1, case2 or tbg), or --scenario FILE")
+        raise ValueError(f"give --controller ({', '.join(ALL_CONTROLLERS)}, or "
+                         "package.module:Class of one's own), or --scenario FILE")
     changes = given(args, SCENARIO_OPTIONS)
     changes.update(
         {k: tuple(getattr(args, k)) for k in ("offset", "q0", "lock")
