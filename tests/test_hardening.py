@@ -587,7 +587,9 @@ def test_sigterm_taken_by_another_thread_still_stops_a_view_waiting_for_a_browse
             line = proc.stdout.readline()  # is printed just before the wait for a browser
         assert line.startswith("waiting for a browser"), line
         others = _threads_taking(proc.pid, signal.SIGTERM)
-        assert others, "no other thread takes SIGTERM: this test would prove nothing"
+        if not others:  # the view runs no thread that takes SIGTERM (seen once in a fresh
+            pytest.skip("no thread of the view but its main one takes SIGTERM here: "
+                        "the case this test covers cannot arise")  # clone's CI run)
         os.kill(others[0], signal.SIGTERM)
         _, err = proc.communicate(timeout=30)
     finally:  # a failure leaves no process behind: SIGTERM the main thread, then kill

@@ -47,9 +47,9 @@ def test_the_generalised_inverse_is_a_right_inverse_and_its_projector_moves_no_t
 
 def _redundant_rows(name, rows=6, seed=0):
     """The robot, ``rows`` configurations near its home and there its Jacobians and inertias."""
-    if name == "z1":  # its gripper joint unlocked (at 0): 7 joints, a 6-D task (its home
-        robot = load_robot(name, lock=())  # keeps the 6 coordinates of the locked arm)
-        home = np.append(robot.home, 0.0)
+    if name == "z1":  # its gripper joint unlocked (at 0): 7 joints, a 6-D task
+        robot = load_robot(name, lock=())
+        home = robot.home
     else:
         robot = load_robot(name)
         home = robot.home
