@@ -535,9 +535,11 @@ def test_sigkill_of_reproduce_leaves_no_pool_worker(tmp_path, spawn):
 
 @pytest.mark.slow
 def test_a_killed_local_worker_stops_the_sweep_with_its_rows_kept(tmp_path, spawn):
+    # 256 points: two batches after each other on each worker (see the test above), so
+    # that the worker is killed while its second batch runs, not after the last one
     command = _sweep_cli(tmp_path)
     command[command.index("--workers") + 1] = "2"
-    command[command.index("param_error=-0.9:0.9:10")] = "param_error=-0.9:0.9:40"
+    command[command.index("param_error=-0.9:0.9:10")] = "param_error=-0.9:0.9:256"
     proc = spawn(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     rows = tmp_path / "rows.csv"
     assert _wait_for(lambda: rows.exists() and len(rows.read_text().splitlines()) > 2, 60)
