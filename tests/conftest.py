@@ -90,3 +90,20 @@ def spawn():
             os.killpg(proc.pid, signal.SIGKILL)
         with contextlib.suppress(subprocess.TimeoutExpired):
             proc.wait(timeout=10)
+
+
+@pytest.fixture
+def cluster_without(tmp_path, monkeypatch):
+    """``own(name, text)``: a two-worker Dask ``LocalCluster`` started *before* module
+    ``name`` (``text``) is written into ``tmp_path`` and put on this process's path, so
+    that its workers cannot import it; returns the scheduler's address."""
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None
+    ) as cluster:
+        def own(name: str, text: str) -> str:
+            (tmp_path / f"{name}.py").write_text(text)
+            monkeypatch.syspath_prepend(str(tmp_path))
+            return cluster.scheduler_address
+
+        yield own

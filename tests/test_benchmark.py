@@ -257,18 +257,13 @@ def test_a_controller_of_ones_own_the_search_cannot_tune_is_refused_in_one_line(
     assert not (tmp_path / "b").exists()  # refused before anything ran
 
 
-def test_a_dask_cluster_benchmarks_ones_own_controller_it_did_not_have(tmp_path, monkeypatch):
-    distributed = pytest.importorskip("dask.distributed")
-    with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None
-    ) as cluster:  # started before the module exists: its workers cannot import it
-        (tmp_path / "own_bench_dask.py").write_text(OWN)
-        monkeypatch.syspath_prepend(str(tmp_path))
-        protocol = Protocol(controllers=("own_bench_dask:ComputedTorque",), budget=2,
-                            trials_per_round=2, tuning_cases=1, levels=(0.5,), seeds=1,
-                            perturbations=(), duration=0.3)
-        table = run_benchmark(protocol, tmp_path / "b", scheduler=cluster.scheduler_address,
-                              costs=False)
+def test_a_dask_cluster_benchmarks_ones_own_controller_it_did_not_have(tmp_path,
+                                                                     cluster_without):
+    scheduler = cluster_without("own_bench_dask", OWN)
+    protocol = Protocol(controllers=("own_bench_dask:ComputedTorque",), budget=2,
+                        trials_per_round=2, tuning_cases=1, levels=(0.5,), seeds=1,
+                        perturbations=(), duration=0.3)
+    table = run_benchmark(protocol, tmp_path / "b", scheduler=scheduler, costs=False)
     runs = pd.read_csv(tmp_path / "b" / "runs.csv")
     assert len(runs) == 2 + 2 and (runs["status"] == "complete").all()
     assert list(table["controller"]) == ["own_bench_dask:ComputedTorque"]

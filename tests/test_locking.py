@@ -86,8 +86,6 @@ def test_a_known_robot_with_other_locks_takes_its_home_joint_by_joint(name, lock
     default = load_robot(name)
     robot = load_robot(name, lock=lock)
     assert robot.n == len(robot.home) == joints
-    names = [robot.model.names[j] for j in range(1, robot.model.njoints)]
-    by_name = dict(zip([default.model.names[j] for j in range(1, default.model.njoints)],
-                       default.home, strict=True)) | default.locked
-    np.testing.assert_array_equal(robot.home, [by_name[j] for j in names])
+    by_name = dict(zip(default.joint_names, default.home, strict=True)) | default.locked
+    np.testing.assert_array_equal(robot.home, [by_name[j] for j in robot.joint_names])
     assert run(Scenario("case2", robot=name, lock=lock, duration=0.01)).status == "complete"

@@ -128,14 +128,9 @@ def test_compare_ranks_ones_own_beside_the_builtins_on_two_workers(own, tmp_path
     assert f"{own}:ComputedTorque" in (tmp_path / "compare.md").read_text()
 
 
-def test_a_dask_cluster_imports_ones_own_module_it_did_not_have(tmp_path, monkeypatch):
-    distributed = pytest.importorskip("dask.distributed")
-    with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None
-    ) as cluster:  # started before the module exists: its workers cannot import it
-        (tmp_path / "own_law_dask.py").write_text(MODULE)
-        monkeypatch.syspath_prepend(str(tmp_path))
-        points = compare_points(("paper",), ("own_law_dask:ComputedTorque",), (0.0, 0.95),
-                                ("in_plane",), base={"duration": 0.1})
-        rows = sweep(points, scheduler=cluster.scheduler_address, progress=False)
+def test_a_dask_cluster_imports_ones_own_module_it_did_not_have(cluster_without):
+    scheduler = cluster_without("own_law_dask", MODULE)
+    points = compare_points(("paper",), ("own_law_dask:ComputedTorque",), (0.0, 0.95),
+                            ("in_plane",), base={"duration": 0.1})
+    rows = sweep(points, scheduler=scheduler, progress=False)
     assert list(rows["status"]) == ["complete", "complete"]

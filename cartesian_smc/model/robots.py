@@ -329,14 +329,9 @@ def _known_home(name: str, robot: Robot) -> tuple:
     if set(robot.locked) == set(known.lock):
         return known.home
     default = _load(name, None, None, None, None, None, None)
-    by_name = dict(zip(_joint_names(default), known.home, strict=True))
+    by_name = dict(zip(default.joint_names, known.home, strict=True))
     by_name.update(default.locked)
-    return tuple(by_name[joint] for joint in _joint_names(robot))
-
-
-def _joint_names(robot: Robot) -> list:
-    """The names of the robot's joints, in the model's order (one coordinate each)."""
-    return [robot.model.names[j] for j in range(1, robot.model.njoints)]
+    return tuple(by_name[joint] for joint in robot.joint_names)
 
 
 def _conditioning(robot: Robot, q) -> float:
