@@ -214,8 +214,8 @@ class _SlidingLaw:
         signs = [c.sign for c in controllers]
         widths = [getattr(s, "width", np.nan) for s in signs]
         #: rows whose sign is neither sgn nor tanh: applied to the kernel's S_e in Python
-        self._custom = [(b, s) for b, (s, w) in enumerate(zip(signs, widths, strict=True))
-                        if not (isinstance(s, ExactSign | SmoothSign))]
+        self._custom = [(b, s) for b, s in enumerate(signs)
+                        if not isinstance(s, ExactSign | SmoothSign)]
         self._gains = np.array(
             [[*c.gamma_p, c.kappa, w if np.isfinite(w) else 0.0, e.rcond_min]
              for c, w, e in zip(controllers, widths, estimates, strict=True)]
