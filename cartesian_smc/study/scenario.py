@@ -8,7 +8,7 @@ the scenario recorded in a result (gains and q0 resolved) repeats the run.
 This module also names the controllers a scenario can run
 (:data:`ALL_CONTROLLERS`) and the trajectory and orientation specifications it
 accepts (:data:`TRAJECTORIES`, :data:`ORIENTATIONS`), which
-:func:`~cartesian_smc.study.building.make_trajectory` builds.
+:func:`~cartesian_smc.study.scenario_trajectory.make_trajectory` builds.
 """
 
 from __future__ import annotations
