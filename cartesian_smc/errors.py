@@ -177,6 +177,10 @@ class SweepStoppedError(CartesianSMCError, RuntimeError):
     """
 
 
+class NotASchedulerError(CartesianSMCError, ValueError):
+    """The address given as a Dask scheduler's is a server of another kind (HTTP, SSH, ...)."""
+
+
 class RunInterrupted(KeyboardInterrupt):
     """Ctrl-C (or SIGTERM) during a simulation: still a ``KeyboardInterrupt``, with the run so far.
 

@@ -4,6 +4,7 @@ One test (or one parametrized case) per probe that used to end in a raw
 traceback, a silent acceptance or lost work.
 """
 
+import contextlib
 import json
 import os
 import signal
@@ -18,7 +19,7 @@ import pytest
 import cartesian_smc as cs
 from cartesian_smc.cli import main
 from cartesian_smc.control import SlidingModeCartesian
-from cartesian_smc.errors import SimulationError, SweepFolderError, SweepStoppedError
+from cartesian_smc.errors import NotASchedulerError, SimulationError, SweepFolderError
 from cartesian_smc.io.files import write_text
 from cartesian_smc.io.result import Result
 from cartesian_smc.model.robots import load_robot
@@ -414,13 +415,71 @@ def test_a_server_that_is_not_a_dask_scheduler_is_named_within_the_timeout(tmp_p
         line = server.stdout.readline()  # "Serving HTTP on 127.0.0.1 port N ..."
         port = int(line.split(" port ")[1].split()[0])
         start = time.perf_counter()
-        with pytest.raises(SweepStoppedError, match=f"127.0.0.1:{port}"):
+        with pytest.raises(NotASchedulerError, match=f"127.0.0.1:{port}' is not a Dask"):
             sweep(_points(), tmp_path / "out", scheduler=f"tcp://127.0.0.1:{port}",
                   progress=False)
         assert time.perf_counter() - start < 20.0
     finally:
         server.kill()
         server.wait()
+
+
+@pytest.fixture
+def loopback_server():
+    """``serve(reply)``: a TCP server on 127.0.0.1 that sends ``reply`` (or, for None, nothing)
+    to each connection and closes it after at most 15 s; returns its port."""
+    import socket
+    import threading
+
+    servers = []
+
+    def serve(reply):
+        server = socket.create_server(("127.0.0.1", 0))
+        server.settimeout(15.0)
+        servers.append(server)
+
+        def answer():
+            with contextlib.suppress(OSError):
+                while True:
+                    conn, _ = server.accept()
+                    with conn:
+                        if reply is None:
+                            conn.settimeout(15.0)
+                            conn.recv(1)  # until the client gives up
+                        else:
+                            conn.sendall(reply)
+
+        threading.Thread(target=answer, daemon=True).start()
+        return server.getsockname()[1]
+
+    yield serve
+    for server in servers:
+        server.close()
+
+
+@pytest.mark.parametrize("reply", [b"SSH-2.0-OpenSSH_9.6\r\n" * 4,
+                                   b"HTTP/1.0 400 Bad Request\r\n\r\n"])
+def test_a_sweep_on_a_server_that_is_not_a_dask_scheduler_says_so_and_exits_2(
+        tmp_path, capsys, loopback_server, reply):
+    pytest.importorskip("dask.distributed")
+    address = f"tcp://127.0.0.1:{loopback_server(reply)}"
+    start = time.perf_counter()
+    code = main(["sweep", "--controller", "case2", "--vary", "param_error=0", "--duration",
+                 "0.1", "--no-progress", "--scheduler", address, "--out", str(tmp_path)])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err.splitlines() == [f"cartesian-smc: error: {address!r} is not a Dask scheduler: the "
+                                "server there answered in another protocol; give the address a "
+                                "`dask scheduler` prints (tcp://HOST:PORT, port 8786 by default)"]
+    assert time.perf_counter() - start < 15.0
+
+
+@pytest.mark.slow
+def test_a_server_that_never_answers_is_not_a_dask_scheduler_either(tmp_path, loopback_server):
+    pytest.importorskip("dask.distributed")
+    address = f"tcp://127.0.0.1:{loopback_server(None)}"
+    with pytest.raises(NotASchedulerError, match="accepted the connection but did not answer"):
+        sweep(_points(), tmp_path, scheduler=address, progress=False)
 
 
 # ------------------------------------------------------------------- interruption

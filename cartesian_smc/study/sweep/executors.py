@@ -6,16 +6,18 @@ its own or one shared by the caller); :func:`_dask` runs them on the workers of
 a Dask scheduler (:func:`check_scheduler` checks its address, ``cluster``
 extra), uploading the single-file modules of controllers of one's own.  Both
 yield rows as points finish; a dead worker or a failed scheduler ends as a
-:class:`~cartesian_smc.errors.SweepStoppedError`.
+:class:`~cartesian_smc.errors.SweepStoppedError`, an address where another
+kind of server listens as a :class:`~cartesian_smc.errors.NotASchedulerError`.
 """
 
 from __future__ import annotations
 
 import re
+import socket
 from concurrent.futures import CancelledError
 from concurrent.futures.process import BrokenProcessPool
 
-from ...errors import SweepStoppedError
+from ...errors import NotASchedulerError, SweepStoppedError
 from ...io.processes import finished, worker_pool
 from .batches import chunks
 from .rows import run_points
@@ -66,7 +68,8 @@ def _connect(scheduler: str, timeout: float = SCHEDULER_TIMEOUT):
     A server that accepts the connection but does not speak Dask's protocol
     (an HTTP server, say) can hold the handshake forever or send bytes that
     Dask reads as a frame length of exabytes; both end here as a
-    :class:`SweepStoppedError` that names the address.
+    :class:`NotASchedulerError` that names the address, and an address where no
+    server answers as a :class:`SweepStoppedError`.
     """
     import threading
 
@@ -86,11 +89,33 @@ def _connect(scheduler: str, timeout: float = SCHEDULER_TIMEOUT):
     if "client" in box:
         return box["client"]
     cause = box.get("error")
+    garbled = cause is not None and not isinstance(cause, OSError)  # e.g. a MemoryError
+    if garbled or _listened(scheduler):
+        did = "answered in another protocol" if garbled else (
+            "accepted the connection but did not answer as one")
+        raise NotASchedulerError(
+            f"{scheduler!r} is not a Dask scheduler: the server there {did}; give the address "
+            "a `dask scheduler` prints (tcp://HOST:PORT, port 8786 by default)"
+        )
     why = f"{type(cause).__name__}: {cause}" if cause else f"no answer within {timeout:g} s"
     raise SweepStoppedError(
         f"no Dask scheduler answered at {scheduler!r} ({why}); is a `dask scheduler` "
         "running there?"
     ) from None
+
+
+def _listened(address: str, timeout: float = 2.0) -> bool:
+    """Whether a server accepts a TCP connection at ``tcp://HOST:PORT`` (False for another
+    protocol, whose transport this does not speak)."""
+    protocol, _, location = address.partition("://")
+    host, _, port = location.rpartition(":")
+    if protocol != "tcp":
+        return False
+    try:
+        with socket.create_connection((host, int(port)), timeout=timeout):
+            return True
+    except OSError:
+        return False
 
 
 def _own_modules(points) -> list:
