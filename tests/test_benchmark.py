@@ -1,5 +1,7 @@
 """The benchmark: a fair protocol (same search and budget, disjoint seeds), its files, its rows."""
 
+import contextlib
+import io
 import json
 import textwrap
 
@@ -77,13 +79,31 @@ def test_a_joint_scaled_gain_is_the_bandwidth_times_the_estimated_inertia():
 
 
 @pytest.fixture(scope="module")
-def quick(tmp_path_factory):
-    """``benchmark --quick`` on the paper's arm with 3 controllers (16 tuning runs each);
-    measured on this 2-core machine: 64 s under a load of 10."""
+def quick_run(tmp_path_factory):
+    """``benchmark --quick`` on the paper's arm with 3 controllers (16 tuning runs each),
+    its folder and what it printed; measured on this 2-core machine: 64 s under a load of 10."""
     out = tmp_path_factory.mktemp("bench")
-    assert main(["benchmark", "--robot", "paper", "--controllers", *QUICK, "--quick",
-                 "--workers", "2", "--no-progress", "--out", str(out)]) == 0
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        assert main(["benchmark", "--robot", "paper", "--controllers", *QUICK, "--quick",
+                     "--workers", "2", "--no-progress", "--out", str(out)]) == 0
+    return out, printed.getvalue()
+
+
+@pytest.fixture(scope="module")
+def quick(quick_run):
+    """The quick benchmark's folder, its protocol and its leaderboard."""
+    out, _ = quick_run
     return out, Protocol.quick(controllers=QUICK), pd.read_csv(out / "leaderboard.csv")
+
+
+def test_the_benchmark_says_it_wrote_each_file_of_its_folder_figures_too(quick_run):
+    out, printed = quick_run
+    said = {line.removeprefix("wrote ") for line in printed.splitlines()
+            if line.startswith("wrote ")}
+    files = {str(path) for path in out.iterdir() if path.is_file()}
+    assert said == files
+    assert {str(out / "error_vs_level_paper.png"), str(out / "robustness_paper.png")} <= said
 
 
 def test_the_quick_benchmark_writes_its_files_and_ranks_every_row(quick):

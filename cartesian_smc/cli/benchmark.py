@@ -84,7 +84,7 @@ def protocol_of(args):
 def run(args) -> int:
     """``benchmark``: tune, evaluate and rank; the leaderboard and its files in --out."""
     from ..io.files import output_folder
-    from ..study.benchmark.runner import run_benchmark
+    from ..study.benchmark.runner import figure_paths, run_benchmark
 
     protocol = protocol_of(args)
     output_folder(args.out)
@@ -99,7 +99,8 @@ def run(args) -> int:
         raise Interrupted(
             f"the runs done are kept in {args.out / 'work'}; rerun the same command to resume"
         ) from None
-    for name in ("leaderboard.md", "leaderboard.csv", "runs.csv", "gains.json",
-                 "benchmark.json"):
-        print(f"wrote {args.out / name}")
+    names = ("leaderboard.md", "leaderboard.csv", "runs.csv", "gains.json", "benchmark.json")
+    figures = [path for robot in protocol.robots for path in figure_paths(args.out, robot)]
+    for path in [*(args.out / name for name in names), *figures]:
+        print(f"wrote {path}")
     return 0

@@ -33,7 +33,7 @@ from .leaderboard import ROBUSTNESS_FORMULA, render, summarize
 from .protocol import TUNING_SEED0, evaluation_cases, gain_space, tuning_cases
 from .tuning import FAILED_ERROR_M, tune
 
-__all__ = ["run_benchmark", "leaderboard_section", "versions"]
+__all__ = ["run_benchmark", "figure_paths", "leaderboard_section", "versions"]
 
 
 def versions() -> dict:
@@ -211,14 +211,21 @@ def _write_gains(out, searches, rows):
     write_text(out / "gains.json", strict_json(data))
 
 
+def figure_paths(out, robot: str) -> tuple[Path, Path]:
+    """The figures of ``robot`` in the benchmark folder ``out``: the error against the error
+    level, and the robustness."""
+    return (Path(out) / f"error_vs_level_{_safe(robot)}.png",
+            Path(out) / f"robustness_{_safe(robot)}.png")
+
+
 def _write_figures(out, frame, table, protocol):
     from ...view import plots
     from .figures import error_level_figure, robustness_figure
 
     for robot in protocol.robots:
-        plots.save(error_level_figure(frame, robot), out / f"error_vs_level_{_safe(robot)}.png")
-        plots.save(robustness_figure(table, robot, ROBUSTNESS_FORMULA),
-                   out / f"robustness_{_safe(robot)}.png")
+        level, robustness = figure_paths(out, robot)
+        plots.save(error_level_figure(frame, robot), level)
+        plots.save(robustness_figure(table, robot, ROBUSTNESS_FORMULA), robustness)
 
 
 def leaderboard_section(folder, heading: str = "##") -> str:
