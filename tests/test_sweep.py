@@ -208,12 +208,22 @@ def test_sweep_cli_writes_table_and_figures(tmp_path, capsys):
     args += ["--vary", "period=2,3", "--duration", "0.6", "--workers", "2"]
     assert main([*args, "--no-progress", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
+    assert out.startswith("4 points on 2 local workers; rows go to ")
     assert "4 complete" in out
     frame = pd.read_csv(tmp_path / "rows.csv")
     assert len(frame) == 4 and set(frame["period"]) == {2.0, 3.0}
     for name in ("error_vs_param_error.png", "error_vs_period.png"):
         assert (tmp_path / name).read_bytes()[:4] == b"\x89PNG"
     assert (tmp_path / "heatmap_param_error_period_case2.png").is_file()
+
+
+def test_sweep_cli_names_the_number_of_local_workers_it_runs_on(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(os, "cpu_count", lambda: 1)  # the default: one worker per core
+    args = ["sweep", "--controller", "case2", "--vary", "param_error=0", "--duration", "0.1",
+            "--no-progress", "--out", str(tmp_path)]
+    assert main(args) == 0
+    assert capsys.readouterr().out.startswith(
+        f"1 point on 1 local worker; rows go to {tmp_path / 'rows.csv'}\n")
 
 
 def test_every_field_is_documented_with_a_unit():

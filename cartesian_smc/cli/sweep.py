@@ -99,6 +99,7 @@ def add_parser(subparsers) -> None:
 def run(args) -> int:
     """``sweep``: a grid or Monte Carlo over scenario fields, resumable, its table in --out."""
     from ..io.files import output_folder
+    from ..io.processes import default_workers
     from ..model.assets import DEFAULT_GRAVITY
     from ..study.sweep import grid, monte_carlo, parse_vary, sweep, sweep_figures
 
@@ -127,8 +128,10 @@ def run(args) -> int:
         ranges = dict(args.sample)
         points = monte_carlo(controllers, ranges, args.samples, args.seed, base)
         fields = list(ranges)
-    where = args.scheduler or f"{args.workers or 'all'} local worker(s)"
-    print(f"{len(points)} points on {where}; rows go to {args.out / 'rows.csv'}", flush=True)
+    count = args.workers or default_workers()
+    where = args.scheduler or f"{count} local worker{'s' if count > 1 else ''}"
+    many = f"{len(points)} point{'s' if len(points) > 1 else ''}"
+    print(f"{many} on {where}; rows go to {args.out / 'rows.csv'}", flush=True)
     output_folder(args.out)
     start = time.perf_counter()
     try:

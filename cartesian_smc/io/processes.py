@@ -43,6 +43,7 @@ __all__ = [
     "finished",
     "result_of",
     "check_workers",
+    "default_workers",
     "die_with_parent",
     "SIGNAL_SLICE",
     "WORKERS_PER_CORE",
@@ -73,6 +74,11 @@ def _available_memory() -> int | None:
     except (OSError, ValueError, IndexError):
         return None
     return None
+
+
+def default_workers() -> int:
+    """How many local workers a pool has when none is asked for: one per core."""
+    return os.cpu_count() or 1
 
 
 def check_workers(workers, label: str = "workers") -> int:

@@ -26,7 +26,7 @@ import time
 from pathlib import Path
 
 from ...io.files import atomic_path, write_text
-from ...io.processes import worker_pool
+from ...io.processes import default_workers, worker_pool
 from ..metrics import strict_json
 from .evaluation import entries, evaluate
 from .leaderboard import ROBUSTNESS_FORMULA, render, summarize
@@ -82,10 +82,8 @@ def run_benchmark(protocol, out, *, workers=None, scheduler=None, progress=False
     pandas.DataFrame
         The leaderboard (``leaderboard.csv``).
     """
-    import os
-
     out = Path(out)
-    workers = workers or os.cpu_count() or 1
+    workers = workers or default_workers()
     times = {}
     found = _rows_done(out / "work")
     start = time.perf_counter()

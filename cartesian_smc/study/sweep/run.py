@@ -7,11 +7,10 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 from ...errors import SweepStoppedError
-from ...io.processes import check_workers
+from ...io.processes import check_workers, default_workers
 from .executors import _dask, _local, check_scheduler
 from .table import _columns, _frame, _Table
 
@@ -63,7 +62,7 @@ def sweep(
     points = list(points)
     if scheduler is not None:
         scheduler = check_scheduler(scheduler)
-    workers = (os.cpu_count() or 1) if workers is None else check_workers(workers)  # before a row
+    workers = default_workers() if workers is None else check_workers(workers)  # before a row
     columns = _columns(points)
     table = _Table(Path(out), columns, [p.point_id for p in points]) if out else None
     try:
