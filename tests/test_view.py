@@ -18,7 +18,8 @@ from conftest import free_port, meshcat_server_process
 from cartesian_smc import ModelError, Robot
 from cartesian_smc.cli import main
 from cartesian_smc.errors import RobotMismatchError, ViewerConnectionError
-from cartesian_smc.study import paper_experiments, run
+from cartesian_smc.model.assets import urdf_path
+from cartesian_smc.study import Scenario, paper_experiments, run
 from cartesian_smc.view.result_view import ROOT, ResultView, SceneRecorder, connect
 
 #: Arm link colours of the URDF (RGB 0-255): link1 blue, link2 orange.
@@ -187,6 +188,28 @@ def test_view_cli_writes_html_and_names_bad_files(short_runs, tmp_path, capsys):
     (tmp_path / "corrupt.npz").write_bytes(b"not a zip file")
     assert main(["view", str(tmp_path / "corrupt.npz"), "--html", str(out)]) == 2
     assert "corrupt.npz" in capsys.readouterr().err
+
+
+def test_view_on_a_urdf_takes_the_task_the_result_records(tmp_path, capsys):
+    """`view --urdf FILE` without --frame or --task draws FILE with the run's frame and task."""
+    urdf = str(urdf_path("planar_3r.urdf"))
+    own = run(Scenario(controller="case2", robot=urdf, frame="tool", task="planar_pose",
+                       duration=0.2))
+    path = own.save(tmp_path / "own.npz")
+    assert main(["view", str(path), "--urdf", urdf, "--html", str(tmp_path / "own.html")]) == 0
+    assert "wrote" in capsys.readouterr().out
+
+
+def test_view_on_a_urdf_without_the_results_frame_lists_its_links(short_runs, tmp_path, capsys):
+    path = short_runs["case2"].save(tmp_path / "case2.npz")  # the paper's arm: frame ee
+    urdf = str(urdf_path("planar_3r.urdf"))
+    links = "its links are base_link, link1, link2, link3, tool; give one as --frame"
+    for extra, whence in (([], "the frame of the result's run"), (["--frame", "ee"], "--frame ee")):
+        code = main(["view", str(path), "--urdf", urdf, *extra, "--html", str(tmp_path / "a")])
+        assert code == 2
+        assert capsys.readouterr().err.splitlines() == [
+            f"cartesian-smc: error: --urdf {urdf!r} has no frame 'ee' ({whence}): {links}"]
+    assert not (tmp_path / "a").exists()
 
 
 def test_scene_recorder_keeps_what_the_server_keeps():

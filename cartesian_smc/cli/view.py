@@ -47,13 +47,15 @@ def add_parser(subparsers) -> None:
                       help=f"frames per simulated second (default 30, at most {MAX_FPS:g})")
     view.add_argument("--ghost", type=Path, metavar="OTHER.npz", help="a second result, ghosted")
     view.add_argument(
-        "--urdf", type=Path, help="robot URDF (default: the robot the result records)"
+        "--urdf", type=Path, help="robot URDF (default: the robot the result records); drawn "
+        "with the task the result records unless --frame, --offset or --task say otherwise"
     )
-    view.add_argument("--frame", default="ee", help="task frame of --urdf (default ee)")
+    view.add_argument("--frame", help="task frame of --urdf (default: the result's, e.g. ee "
+                      "for the paper's arm; a frame --urdf lacks is refused, listing its links)")
     view.add_argument("--offset", type=float, nargs=3, metavar=("X", "Y", "Z"),
-                      help="task point in --frame, m")
+                      help="task point in --frame, m (default: the result's)")
     view.add_argument("--task", choices=["position", "pose", "planar_pose"],
-                      help="task of --urdf")
+                      help="task of --urdf (default: the result's)")
     view.add_argument("--lock", nargs="+", metavar="JOINT[=VALUE]",
                       help="joints of --urdf held fixed, as the run locked them (rad, m; "
                            "default: their neutral position)")
@@ -66,7 +68,11 @@ def add_parser(subparsers) -> None:
 
 
 def _robot(args, result):
-    """The robot to draw: --urdf (with --frame, --offset, --task, --lock) or the result's own."""
+    """The robot to draw: --urdf (with --frame, --offset, --task, --lock) or the result's own.
+
+    On --urdf, the task frame, the offset and the task not given are those the
+    result's run had (:func:`_recorded_task`).
+    """
     from ..model.robots import load_robot
     from ..view.drawable import robot_of
 
@@ -77,10 +83,41 @@ def _robot(args, result):
                 "with the locks it records"
             )
         return robot_of(result)
+    recorded = _recorded_task(result)
+    frame = args.frame or recorded["frame"]
+    whence = f"--frame {frame}" if args.frame else "the frame of the result's run"
+    _check_frame(args.urdf, frame, whence)
     return load_robot(
-        str(args.urdf), frame=args.frame, offset=args.offset, task=args.task, gravity="none",
-        lock=args.lock,
+        str(args.urdf), frame=frame, offset=args.offset or recorded["offset"],
+        task=args.task or recorded["task"], gravity="none", lock=args.lock,
     )
+
+
+def _recorded_task(result) -> dict:
+    """The task frame, offset and task of the run of ``result``, as its scenario records them
+    (a setting it leaves to the robot: that robot's default; no scenario: the paper's arm's)."""
+    from ..model.robots import KNOWN_ROBOTS
+
+    s = (result.scenario if result is not None else None) or {}
+    known = KNOWN_ROBOTS.get(s.get("robot") or "paper")
+    return {key: s.get(key) or (getattr(known, key) if known else None)
+            for key in ("frame", "offset", "task")}
+
+
+def _check_frame(urdf: Path, frame, whence: str) -> None:
+    """Refuse a task frame ``urdf`` lacks, naming where it came from and the URDF's links."""
+    import pinocchio as pin
+
+    from ..errors import ModelError
+    from ..model.loading import urdf_model
+
+    model = urdf_model(urdf)[1]
+    if frame is not None and not model.existFrame(frame):
+        links = [f.name for f in model.frames if f.type == pin.FrameType.BODY]
+        raise ModelError(
+            f"--urdf {str(urdf)!r} has no frame {frame!r} ({whence}): its links are "
+            f"{', '.join(links)}; give one as --frame"
+        )
 
 
 def _view(args) -> int:
