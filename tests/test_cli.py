@@ -9,6 +9,7 @@ import pytest
 
 from cartesian_smc.cli import main
 from cartesian_smc.io.result import Result
+from cartesian_smc.study import Scenario, run
 from cartesian_smc.study import reproduce as reproduce_module
 from cartesian_smc.study.report import (
     NOT,
@@ -54,6 +55,9 @@ def test_simulate_writes_result_figures_summary(tmp_path, capsys):
     "args, message",
     [
         (["--K-d", "-5"], "K_d must be positive definite"),
+        (["--K-d", "20,30;30,20"], "K_d must be positive definite: its smallest eigenvalue is -10"),
+        (["--K-d", "20,1;2,20"], "K_d must be a finite symmetric 2x2 matrix, got [[20.0, 1.0], "),
+        (["--K-d", "20,1;1"], "gains.K_d: expected a square matrix: 2 rows of 2 numbers, got "),
         (["--dt", "0.003", "--duration", "0.5"], "not a multiple of dt"),
         (["--period", "0"], "period: expected a number > 0, got 0.0"),
     ],
@@ -62,6 +66,21 @@ def test_simulate_refuses_bad_input(tmp_path, capsys, args, message):
     status = main(["simulate", "--controller", "case2", "--out", str(tmp_path), *args])
     assert status == 2 and message in capsys.readouterr().err
     assert not list(tmp_path.iterdir())
+
+
+def test_simulate_takes_a_full_K_d_matrix_as_a_scenario_file_does(tmp_path, capsys):
+    """`--K-d '20,1;1,20'`: rows separated by ';', the run a scenario with that matrix gives."""
+    args = ["simulate", "--controller", "case2", "--duration", "0.1", "--K-d", "20,1;1,20"]
+    assert main([*args, "--out", str(tmp_path)]) == 0
+    recorded = Result.load(tmp_path / "case2.npz")
+    assert np.array_equal(recorded.scenario["gains"]["K_d"], [[20.0, 1.0], [1.0, 20.0]])
+    scenario = Scenario("case2", gains={"K_d": [[20.0, 1.0], [1.0, 20.0]]}, duration=0.1)
+    np.testing.assert_array_equal(recorded.u, run(scenario).u)
+    with pytest.raises(SystemExit) as info:
+        main([*args[:-1], "20,x;1,20", "--out", str(tmp_path / "bad")])
+    assert info.value.code == 2
+    assert "--K-d: expected a matrix as rows of comma-separated numbers separated by ';', got " \
+        "'20,x;1,20'" in capsys.readouterr().err
 
 
 def test_help_is_complete(capsys):

@@ -16,6 +16,7 @@ from pathlib import Path
 __all__ = [
     "controller_name",
     "floats",
+    "floats_or_rows",
     "folder",
     "workers",
     "seed",
@@ -46,6 +47,20 @@ def floats(text: str):
             f"expected a number or comma-separated numbers, got {text!r}"
         ) from None
     return values[0] if len(values) == 1 else values
+
+
+def floats_or_rows(text: str):
+    """As :func:`floats`, or a matrix as rows separated by ';': '50,1;1,20' -> ((50.0, 1.0),
+    (1.0, 20.0)).  Its shape, symmetry and definiteness are the gain's checks, as in a
+    scenario file."""
+    if ";" not in text:
+        return floats(text)
+    try:
+        return tuple(tuple(float(v) for v in row.split(",")) for row in text.split(";"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected a matrix as rows of comma-separated numbers separated by ';', got {text!r}"
+        ) from None
 
 
 def folder(text: str) -> Path:

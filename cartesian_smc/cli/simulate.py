@@ -16,6 +16,7 @@ from .args import (
     add_trajectory,
     controller_name,
     floats,
+    floats_or_rows,
     folder,
     given,
     seed,
@@ -56,8 +57,12 @@ def add_parser(subparsers) -> None:
     add_gravity(arm, default=None)
     add_trajectory(sim)
     gains = sim.add_argument_group("gains (default: Table 2, or the robot's default rule)")
+    gains.add_argument(
+        "--K-d", dest="K_d", type=floats_or_rows, metavar="V[,V][;V,V]",
+        help="K_d (N·m·s/rad); one value, one per joint, or (Case 2 and the TBG) a symmetric "
+        "positive-definite matrix as rows separated by ';', e.g. '20,1;1,20'",
+    )
     for flag, dest, unit, per_axis in (
-        ("--K-d", "K_d", "N·m·s/rad", True),
         ("--alpha", "alpha", "1/s", True),
         ("--Gamma", "Gamma", "-", True),
         ("--gamma-p", "gamma_p", "m/s²", True),
