@@ -2,7 +2,7 @@
 
 :func:`check_scenario` validates the settings of a
 :class:`~cartesian_smc.study.scenario.Scenario` (a TOML or JSON file's table,
-or :meth:`Scenario.as_dict`) against the pydantic models below before anything
+or :meth:`Scenario.as_dict`) against the pydantic models of the schema before anything
 is built.  Types are strict: ``"false"`` is not a boolean, ``true`` is not a
 number, ``"12"`` is not a list; a key the schema does not declare is refused.
 An error names the field's path and the value::
