@@ -24,9 +24,13 @@ readings, with equal weight); the report's text in
 Every run whose ripple the report states is also run at dt/2.  The
 experiments, the studies and the K_d × γ_p study name some runs more than
 once; each distinct run is simulated once, all of them cut together into batches on
-one pool (:mod:`~cartesian_smc.study.reproduce_runs`), and the figures and
-animations are drawn there after them while this process writes the results,
-summaries and the K_d × γ_p table.  With ``ambiguities=True`` it also reruns
+one pool (:mod:`~cartesian_smc.study.reproduce_runs`).  The benchmark runs
+alongside them from the start, in a thread of this process, on the same pool:
+its search is a chain of rounds, each asked when the one before has ended, so
+its tasks go to the pool first (:class:`~cartesian_smc.io.lanes.Lanes`), then
+the figures and animations, drawn as soon as their runs are done, then the
+other runs; this process meanwhile writes the results, summaries and the
+K_d × γ_p table.  With ``ambiguities=True`` it also reruns
 the experiments under the other open readings of the paper (circle speed, sign
 of the error, gain after t_b, sign function) and tabulates the verdicts.
 """
@@ -34,12 +38,14 @@ of the error, gain after t_b, sign function) and tabulates the verdicts.
 from __future__ import annotations
 
 import math
+import threading
 import time
 from concurrent.futures import Future
-from contextlib import nullcontext
+from contextlib import contextmanager
 from pathlib import Path
 
 from ..io.files import output_folder, write_text
+from ..io.lanes import Lanes
 from ..io.processes import check_workers, result_of, worker_pool
 from .building import build, run_batch
 from .metrics import chattering, strict_json, summarize
@@ -61,14 +67,22 @@ from .reproduce_studies import kd_rows
 
 __all__ = ["reproduce", "run_many"]
 
+#: Priorities of the pool's lanes (:class:`~cartesian_smc.io.lanes.Lanes`; lower: sooner):
+#: the benchmark's chain of rounds, the drawings, the other runs.
+BENCHMARK, DRAWINGS, RUNS_LANE = 0, 1, 2
 
+
+@contextmanager
 def _pool(workers: int):
-    """One worker pool for the whole of :func:`reproduce` (none for ``workers`` ≤ 1).
+    """The lanes of one worker pool for the whole of :func:`reproduce` (None for ``workers`` ≤ 1).
 
     The modules every phase needs are imported first, and the compiled kernels
     loaded by a run of two steps (numba compiles them there the first time after
     installing), so that the workers, forked from this process, do neither once
-    each.
+    each.  The workers are forked here, by a first task, before the benchmark's
+    thread starts (a pool forks all of them at its first task): a process forked
+    while another thread holds an import's lock inherits the lock held, and its
+    own import of that module then waits forever.
     """
     import scipy.signal  # noqa: F401 - the metrics' filters (ripple)
 
@@ -77,7 +91,49 @@ def _pool(workers: int):
     from .scenario import Scenario
 
     run(Scenario("case2", dt=1e-3, duration=2e-3))
-    return worker_pool(workers) if workers > 1 else nullcontext()
+    if workers <= 1:
+        yield None
+        return
+    with worker_pool(workers) as pool, Lanes(pool, workers) as lanes:
+        result_of(pool.submit(int))  # fork the workers now, in a process of one thread
+        yield lanes
+
+
+def _lane(lanes, priority: int):
+    """The lane of ``priority`` of ``lanes``, or None (no pool: work runs in this process)."""
+    return None if lanes is None else lanes.lane(priority)
+
+
+def _alongside(lanes, fn, *args) -> Future:
+    """``fn(*args)`` in a thread of its own beside this one, or here and now without lanes.
+
+    The thread is a daemon: when this process stops early it ends with it
+    (its waits for the pool end as the pool's tasks are cancelled).
+    """
+    future = Future()
+
+    def work():
+        future.set_running_or_notify_cancel()
+        try:
+            future.set_result(fn(*args))
+        except BaseException as exc:  # noqa: BLE001 - raised where the future is waited for
+            future.set_exception(exc)
+
+    if lanes is None:
+        work()
+    else:
+        threading.Thread(target=work, name=getattr(fn, "__name__", "alongside"),
+                         daemon=True).start()
+    return future
+
+
+def _benchmark(protocol, folder, workers, pool) -> float:
+    """The benchmark's report protocol into ``folder`` (:func:`run_benchmark`); its seconds."""
+    from .benchmark.runner import run_benchmark
+
+    start = time.perf_counter()
+    run_benchmark(protocol, folder, workers=workers, pool=pool, costs=False)
+    return time.perf_counter() - start
 
 
 def _submit(pool, fn, items) -> list:
@@ -233,7 +289,6 @@ def reproduce(
         The files written.
     """
     from .benchmark.protocol import Protocol
-    from .benchmark.runner import run_benchmark
     from .sweep import check_folder, sweep
 
     check_workers(workers)  # before a folder is made
@@ -244,8 +299,15 @@ def reproduce(
         kept = check_folder(studies, out / "studies")
     written, timing = [], {}
     inputs = ReportInputs(animations=animations)
-    with _pool(workers) as pool:
+    with _pool(workers) as lanes:
         start = time.perf_counter()
+        if robustness:
+            protocol = Protocol.report()
+            log(f"benchmarking the {len(protocol.controllers)} controllers (the report "
+                f"protocol) into {out / 'benchmark'}, alongside the runs ...")
+            benchmark = _alongside(lanes, _benchmark, protocol, out / "benchmark", workers,
+                                   _lane(lanes, BENCHMARK))
+        pool = _lane(lanes, RUNS_LANE)
         runs = Runs(pool, workers)
         chosen = {(k, g): s for g in READINGS for k, s in scenarios(g).items()}
         coarse = runs.want(chosen.values())
@@ -264,11 +326,11 @@ def reproduce(
         inputs.scenarios, inputs.results, inputs.fine = chosen, results, fine
         timing["experiments_done_s"] = time.perf_counter() - start
 
-        # The drawings queue in the pool behind the simulations; this process goes on.
+        # The drawings go to the pool before the runs still waiting; this process goes on.
         drawing_start = time.perf_counter()
         jobs = [j for g in READINGS for j in _figure_jobs(out, results, fine, g, animations)]
         log(f"drawing {len(jobs)} figures and animations (alongside what follows) ...")
-        drawings = _submit(pool, _draw, jobs)
+        drawings = _submit(_lane(lanes, DRAWINGS), _draw, jobs)
         for (name, reading), result in results.items():
             written.append(result.save(out / f"{name}_{reading}.npz"))
         for (name, reading), r in results.items():
@@ -288,22 +350,18 @@ def reproduce(
             timing["studies_done_s"] = time.perf_counter() - start
             uniform = frame[frame["param_error"].notna() & ~frame["name"].str.startswith("seeds")]
             gamma_p = frame[frame["name"].str.startswith("γ_p")]
-            figures = _submit(pool, _sweep_figures, [(uniform, out / "studies", "param_error"),
-                                                     (gamma_p, out / "studies", "gamma_p")])
+            drawn = _lane(lanes, DRAWINGS)
+            figures = _submit(drawn, _sweep_figures, [(uniform, out / "studies", "param_error"),
+                                                      (gamma_p, out / "studies", "gamma_p")])
             inputs.kd_rows = kd_rows(kd, dict(zip(kd, runs.results(kd_keys), strict=True)))
-            drawings += _submit(pool, _draw, [(out / "studies" / "kd_gamma_p.png", "kd",
-                                               [inputs.kd_rows], None)])
+            drawings += _submit(drawn, _draw, [(out / "studies" / "kd_gamma_p.png", "kd",
+                                                [inputs.kd_rows], None)])
             timing["kd_study_done_s"] = time.perf_counter() - start
-            start = time.perf_counter()
-            protocol = Protocol.report()
-            log(f"benchmarking the {len(protocol.controllers)} controllers (the report "
-                f"protocol) into {out / 'benchmark'} ...")
-            run_benchmark(protocol, out / "benchmark", workers=workers, pool=pool, costs=False)
+            timing["benchmark_s"] = result_of(benchmark)
             inputs.benchmark = out / "benchmark"
             written += [out / "benchmark" / name for name in (
                 "leaderboard.md", "leaderboard.csv", "runs.csv", "gains.json", "benchmark.json",
                 "error_vs_level_paper.png", "robustness_paper.png")]
-            timing["benchmark_s"] = time.perf_counter() - start
         if ambiguities:
             start = time.perf_counter()
             inputs.ambiguity_rows = _ambiguity_study(workers, pool, log)
