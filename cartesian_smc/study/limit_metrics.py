@@ -43,7 +43,9 @@ def limit_summary(result, robot, samples: int = SAMPLES) -> dict:
         Most samples at which the manipulability is taken (default :data:`SAMPLES`).
     """
     model = robot.model
-    q, v = np.asarray(result.q), np.asarray(result.v)
+    # writable copies: a recorded result's arrays are read-only, and a read-only array
+    # is another type to numba, whose kinematics would be compiled again for it
+    q, v = np.array(result.q), np.array(result.v)
     margin = np.full(robot.n, np.nan)
     for j in range(1, model.njoints):
         joint = model.joints[j]

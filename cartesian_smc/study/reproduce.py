@@ -77,9 +77,10 @@ def _pool(workers: int):
     """The lanes of one worker pool for the whole of :func:`reproduce` (None for ``workers`` ≤ 1).
 
     The modules every phase needs are imported first, and the compiled kernels
-    loaded by a run of two steps (numba compiles them there the first time after
-    installing), so that the workers, forked from this process, do neither once
-    each.  The workers are forked here, by a first task, before the benchmark's
+    loaded by a run of 0.1 s and its sweep row (numba compiles them there the
+    first time after installing: the metrics' single-configuration kinematics
+    too), so that the workers, forked from this process, do neither once each.
+    The workers are forked here, by a first task, before the benchmark's
     thread starts (a pool forks all of them at its first task): a process forked
     while another thread holds an import's lock inherits the lock held, and its
     own import of that module then waits forever.
@@ -87,10 +88,12 @@ def _pool(workers: int):
     import scipy.signal  # noqa: F401 - the metrics' filters (ripple)
 
     from ..view import plots  # noqa: F401 - matplotlib
-    from .building import run
     from .scenario import Scenario
+    from .sweep.rows import outcome_columns
 
-    run(Scenario("case2", dt=1e-3, duration=2e-3))
+    ((result, plant),) = run_batch([Scenario("case2", dt=1e-3, duration=0.1)],
+                                   with_plants=True)
+    outcome_columns("case2", result, plant)
     if workers <= 1:
         yield None
         return
