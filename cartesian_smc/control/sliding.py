@@ -15,14 +15,15 @@ parameters.  State z = (σ, S_x(t₀)), shape (2m,); the second half is
 constant, kept in the state so that the controller stays immutable.
 S_e(t₀) = 0 by construction.
 
-The law is one compiled kernel (:func:`sliding_law`) for every row of a
-batch, a single run being a batch of one: the estimate's Ĵ (the task kernel
-of :mod:`cartesian_smc.numerics.kernels.tasks`), eqs. (13) and the checked
-LU solve q̇_r = Ĵ⁻¹ Ẋ_r2 of (12)/(14) (:mod:`cartesian_smc.numerics.kernels.lu`);
-(17) is the one NumPy line after it, u = −K_d2 (q̇ − q̇_r).  At t = t₀ = 0,
-S_e = 0 exactly (z(0) holds S_x(t₀), so sgn(S_e(t₀)) = 0 does not hang on
-the last bit of S_x).  A sign function other than :class:`ExactSign` and
-:class:`SmoothSign` is applied to the kernel's S_e.
+The law is compiled (:mod:`.sliding_kernels`), one implementation for every
+row of a batch, a single run being a batch of one: the estimate's Ĵ, eqs.
+(13), the checked LU solve q̇_r = Ĵ⁻¹ Ẋ_r2 of (12)/(14) and (17).  The
+ideal closed loop steps it stage by stage (:meth:`_SlidingLaw.stages`: one
+compiled call per RK4 stage measures the plants and evaluates the law,
+Pinocchio's ABA between two calls); ``torque`` and the other loops call
+:func:`~.sliding_kernels.sliding_law`.  At t = t₀ = 0, S_e = 0 exactly.  A
+sign function other than :class:`ExactSign` and :class:`SmoothSign` is
+applied to the kernel's S_e (and such rows take the Python loop).
 
 A redundant arm (m < n), or a damped inverse, takes Ĵ^# Ẋ_r2 + N q̇₀ for
 Ĵ⁻¹ Ẋ_r2 ((N3) of :mod:`.nullspace`, unweighted: the law knows no inertia)
@@ -31,29 +32,28 @@ from the kernel's Ẋ_r2 and Ĵ; Theorem 2 does not cover it.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
-from numba import njit
 
 from ..errors import OrientationSingularityError
 from ..model.tasks import TaskRows
 from ..model.tasks.rotation import MAX_ROTATION_ANGLE
 from ..numerics.batching import ExactRepr, shared, stack
-from ..numerics.kernels.lu import row_factor, row_solve
-from ..numerics.kernels.tasks import row_task, scratch, unpack
 from ..numerics.linalg import refusal
 from .base import Controller
 from .gain_space import Gain
 from .gains import check_schedule, damping_gain, diagonal_gain, positive_scalar
 from .nullspace import NullSpaceRows, redundancy_for, reference_velocity
+from .sliding_kernels import (
+    ORIENTATION,
+    PLANT_ORIENTATION,
+    damping_rows,
+    sliding_law,
+    sliding_stage,
+    surfaces,
+)
 from .tbg import ConstantGain, TimeBaseGenerator
 
 __all__ = ["ExactSign", "SmoothSign", "SlidingModeCartesian", "sliding_law", "surfaces"]
-
-# The kernel's statuses per row (its ``info``): computed, Ĵ refused, orientation refused.
-_DONE, _SINGULAR, _ORIENTATION = 0.0, 1.0, 2.0
-
 
 class ExactSign(ExactRepr):
     """sgn(s), as in the paper (sgn(0) = 0)."""
@@ -87,128 +87,14 @@ class SmoothSign(ExactRepr):
         return f"SmoothSign({self.width})"
 
 
-@njit(cache=True)
-def _row_surface(t, x, xdot, z, x_d, xdot_d, alpha, kappa, S_e):
-    """S_e = S_x − S_d of eq. (13) for one row into ``S_e`` (m,); 0 at t = 0."""
-    m = x.shape[0]
-    if t == 0.0:  # S_e(t₀) = S_x(t₀) − S_x(t₀) = 0 by construction, exactly
-        S_e[:] = 0.0
-        return
-    decay = math.exp(-kappa * t)
-    for i in range(m):
-        S_x = (xdot[i] - xdot_d[i]) + alpha[i] * (x[i] - x_d[i])  # (13): S_x = Δẋ + α₂Δx
-        S_e[i] = S_x - z[m + i] * decay  # (13): S_e = S_x − S_x(t₀) e^{−κt}
-
-
-@njit(cache=True)
-def surfaces(t, X, Xdot, Z, x_d, xdot_d, alpha, kappa):
-    """S_e = S_x − S_d of eq. (13) per row, shape (N, m); S_e = 0 where t = 0.
-
-    Parameters
-    ----------
-    t : ndarray, shape (N,)
-        Time (s) of each row.
-    X, Xdot, x_d, xdot_d : ndarray, shape (N, m)
-        Measured and desired task position (m) and velocity (m/s).
-    Z : ndarray, shape (N, 2m)
-        Controller states (σ, S_x(t₀)).
-    alpha : ndarray, shape (N, m)
-        α₂(t) (1/s).
-    kappa : ndarray, shape (N,)
-        κ (1/s).
-    """
-    out = np.empty(X.shape)
-    for r in range(X.shape[0]):
-        _row_surface(t[r], X[r], Xdot[r], Z[r], x_d[r], xdot_d[r], alpha[r], kappa[r], out[r])
-    return out
-
-
-@njit(cache=True)
-def sliding_law(t, Q, V, X, Xdot, Z, x_d, xdot_d, alpha, gains, square, ints, floats):
-    """Eqs. (13), (12) and (14) of every row: σ̇, S_e, Ẋ_r2, Ĵ and Ŝ_r2's q̇_r = Ĵ⁻¹ Ẋ_r2.
-
-    Parameters
-    ----------
-    t : float
-        Time (s).
-    Q, V : ndarray, shape (B, nq), (B, n)
-        Joint positions (rad) and velocities (rad/s).
-    X, Xdot : ndarray, shape (B, m)
-        Measured task position (m, rad) and velocity.
-    Z : ndarray, shape (B, 2m)
-        Controller states (σ, S_x(t₀)).
-    x_d, xdot_d, alpha : ndarray, shape (B, m) or (1, m)
-        The desired task position and velocity and α₂(t) (1/s), per row or
-        one for all rows.
-    gains : ndarray, shape (B, m + 3)
-        Per row γ_p (m/s², m entries), κ (1/s), the sign's width (0: sgn,
-        > 0: tanh(s / width)) and the smallest accepted rcond of Ĵ.
-    square : bool
-        Solve Ĵ q̇_r = Ẋ_r2 (a square Ĵ without redundancy); else q̇_r is
-        left to the caller (the (N3) of :mod:`.nullspace`).
-    ints, floats : ndarray
-        The estimates' task arrays (:func:`~cartesian_smc.numerics.kernels.tasks.pack`).
-
-    Returns
-    -------
-    ndarray, shape (B (4m + n + m n + 2),)
-        ż = (σ̇, 0) (B, 2m), S_e (B, m), Ẋ_r2 (B, m), q̇_r (B, n; NaN where
-        refused or not ``square``), Ĵ (B, m, n) and per row (status, value)
-        (B, 2): 0 and Ĵ's rcond, 1 (Ĵ refused) and its rcond, or 2 (the
-        orientation refused) and the rotation angle; one after the other.
-    """
-    B, n, m = Q.shape[0], V.shape[1], X.shape[1]
-    layout = unpack(ints, floats, B)
-    max_angle, nj = layout[5], layout[4].shape[1]
-    out = np.empty(B * (4 * m + n + m * n + 2))
-    e = np.cumsum(np.array([2 * m, m, m, n, m * n, 2]) * B)
-    Zdot = out[: e[0]].reshape((B, 2 * m))
-    S_e = out[e[0] : e[1]].reshape((B, m))
-    X_r = out[e[1] : e[2]].reshape((B, m))
-    V_r = out[e[2] : e[3]].reshape((B, n))
-    J = out[e[3] : e[4]].reshape((B, m, n))
-    info = out[e[4] :].reshape((B, 2))
-    work = scratch(nj, n)
-    x_hat = np.empty(m)
-    LU, piv, x, sign = np.empty((n, n)), np.empty(n, dtype=np.int64), np.empty(n), np.empty(n)
-    for b in range(B):
-        r = b if x_d.shape[0] > 1 else 0
-        a = b if alpha.shape[0] > 1 else 0
-        g = gains[b]
-        _row_surface(t, X[b], Xdot[b], Z[b], x_d[r], xdot_d[r], alpha[a], g[m], S_e[b])
-        width = g[m + 1]
-        for i in range(m):
-            s = S_e[b, i]
-            Zdot[b, i] = np.sign(s) if width == 0.0 else math.tanh(s / width)  # (13): σ̇
-            Zdot[b, m + i] = 0.0  # Ṡ_x(t₀) = 0
-            # (13): Ẋ_r2 = ẋ_d − α₂Δx + S_d − γ_p σ, which is ẋ − S_e − γ_p σ since
-            # S_e = ẋ − ẋ_d + α₂Δx − S_d
-            X_r[b, i] = Xdot[b, i] - s - g[i] * Z[b, i]
-        V_r[b] = np.nan
-        angle = row_task(b, Q[b], layout, work, x_hat, J[b])
-        info[b, 0], info[b, 1] = _DONE, angle
-        if not angle <= max_angle:
-            info[b, 0] = _ORIENTATION
-            continue
-        if not square:
-            continue
-        rcond = row_factor(J[b], LU, piv, x, sign, g[m + 2])
-        info[b, 1] = rcond
-        if not rcond >= g[m + 2]:
-            info[b, 0] = _SINGULAR
-            continue
-        row_solve(LU, piv, X_r[b], V_r[b])  # (12), (14): q̇_r = Ĵ⁻¹ Ẋ_r2
-    return out
-
-
 class _SlidingLaw:
     """Eqs. (12), (13) and (17) for B controllers at once (rows may differ in every gain)."""
 
     def __init__(self, controllers):
-        estimates = [c.estimate for c in controllers]
+        self._estimates = estimates = [c.estimate for c in controllers]
         self._reference = shared([c.trajectory for c in controllers])
         self._alpha = shared([c.alpha for c in controllers])
-        self._minus_K_d, self._full_K_d = _damping_rows(controllers)
+        self._minus_K_d, self._full = _damping_rows(controllers)
         self._rcond_min = stack(estimates, "rcond_min")
         self._m, self._n = estimates[0].m, estimates[0].n
         signs = [c.sign for c in controllers]
@@ -222,10 +108,11 @@ class _SlidingLaw:
         )
         self._null = NullSpaceRows.of(controllers, estimates)
         self._last = (None, None)
-        groups = TaskRows([e.task for e in estimates])._groups
+        self._tasks = TaskRows([e.task for e in estimates])
         self._groups = [
-            (None if len(groups) == 1 else rows, self._gains[rows], group._arguments)
-            for rows, group in groups
+            (None if len(self._tasks.groups) == 1 else rows, self._gains[rows],
+             self._minus_K_d[rows], arguments)
+            for rows, arguments in self._tasks.groups
         ]
 
     def _at(self, t):
@@ -250,17 +137,18 @@ class _SlidingLaw:
         x_d, xdot_d, alpha = self._at(t)
         square = self._null is None
         if len(self._groups) == 1:
-            return sliding_law(t, Q, V, X, Xdot, Z, x_d, xdot_d, alpha, self._gains, square,
-                               *self._groups[0][2])
+            return sliding_law(t, Q, V, X, Xdot, Z, x_d, xdot_d, alpha, self._gains,
+                               self._minus_K_d, self._full, square, *self._groups[0][3])
         B, n = len(Q), self._n
-        sizes = (2 * m, m, m, n, m * n, 2)
+        sizes = (2 * m, m, m, n, n, m * n, 2)
         out = np.empty(B * sum(sizes))
-        for rows, gains, arguments in self._groups:
+        for rows, gains, minus_K_d, arguments in self._groups:
             def pick(a, rows=rows):
                 return a if len(a) == 1 else np.ascontiguousarray(a[rows])
 
             part = sliding_law(t, pick(Q), pick(V), pick(X), pick(Xdot), pick(Z), pick(x_d),
-                               pick(xdot_d), pick(alpha), gains, square, *arguments)
+                               pick(xdot_d), pick(alpha), gains, minus_K_d, self._full, square,
+                               *arguments)
             start, k = 0, len(rows)
             for size in sizes:  # each block of the group's buffer into its rows of the batch's
                 block = out[start * B : (start + size) * B].reshape(B, size)
@@ -276,46 +164,90 @@ class _SlidingLaw:
         B, m, n = len(Q), self._m, self._n
         out = self._kernel(float(t), Q, V, X, Xdot, Z)
         e0, e1, e2, e3 = 2 * m * B, 3 * m * B, 4 * m * B, (4 * m + n) * B
-        e4 = e3 + m * n * B
-        Zdot, info = out[:e0].reshape(B, 2 * m), out[e4:].reshape(B, 2)
+        e4, e5 = e3 + n * B, e3 + (n + m * n) * B
+        Zdot, info, J = out[:e0].reshape(B, 2 * m), out[e5:].reshape(B, 2), out[e4:e5]
         failures = {}
         if info[:, 0].any():
-            failures = self._failures(Q, out[e3:e4].reshape(B, m, n), info)
-        if self._null is None:
-            v_r = out[e2:e3].reshape(B, n)
-        else:  # (N3): Ĵ^# Ẋ_r2 + N q̇₀, or the damped inverse
+            failures = self._failures(Q, J.reshape(B, m, n), info)
+        if self._null is None:  # (17), in the kernel
+            U = out[e3:e4].reshape(B, n)
+        else:  # (N3): Ĵ^# Ẋ_r2 + N q̇₀, or the damped inverse; then (17)
             v_r, solver = reference_velocity(
-                self._null, out[e3:e4].reshape(B, m, n), Q, self._rcond_min, "Ĵ", failures,
+                self._null, J.reshape(B, m, n), Q, self._rcond_min, "Ĵ", failures,
                 out[e1:e2].reshape(B, m),
             )
             failures = solver.failures
+            U = damping_rows(self._minus_K_d, self._full, V, np.ascontiguousarray(v_r))
         for b, sign in self._custom:
             Zdot[b, :m] = sign(out[e0:e1].reshape(B, m)[b])  # (13): σ̇ = sgn(S_e)
-        S_r = V - v_r  # (12): Ŝ_r2 = q̇ − q̇_r
-        # (17): u = −K_d2 Ŝ_r2, K_d2 diagonal (Table 2) or a full matrix (the default rule)
-        U = np.matvec(self._minus_K_d, S_r) if self._full_K_d else self._minus_K_d * S_r
         return (U[0], Zdot[0], failures) if one else (U, Zdot, failures)
 
     def _failures(self, Q, J, info):
-        """``{row: exception}`` of the rows the kernel refused."""
+        """``{row: exception}`` of the rows the kernel refused (Ĵ at Q where it was)."""
         limits = np.broadcast_to(self._rcond_min, (len(Q),))
         failures = {}
         for b in np.flatnonzero(info[:, 0]).tolist():
             status, value = info[b]
-            if status == _ORIENTATION:
+            if status == ORIENTATION:
+                failures[b] = OrientationSingularityError(value, MAX_ROTATION_ANGLE)
+            elif status == PLANT_ORIENTATION:  # the true robot's, measured at a stage
                 failures[b] = OrientationSingularityError(value, MAX_ROTATION_ANGLE)
             else:
-                failures[b] = refusal(J[b], Q[b], value, float(limits[b]), "Ĵ")
+                J_b = self._estimates[b]._jacobian(Q[b]) if J is None else J[b]
+                failures[b] = refusal(J_b, Q[b], value, float(limits[b]), "Ĵ")
         return failures
+
+    def stages(self, plants):
+        """The compiled RK4 stages of these rows on their true robots, or None.
+
+        None (the rows then take the Python loop of
+        :func:`~cartesian_smc.sim.steppers.loop`) for a redundant or damped
+        inverse, a sign of one's own, joints with two coordinates (nq ≠ nv),
+        or estimates or plants whose tasks are not of one kind and chain structure.
+
+        Parameters
+        ----------
+        plants : list of Robot
+            The true robots, one per row.
+
+        Returns
+        -------
+        callable or None
+            ``stages(stage, t, h, S, work, out) -> failed`` running
+            :func:`~.sliding_kernels.sliding_stage`, with ``stages.failures(Q,
+            info)`` the ``{row: exception}`` of the rows it refused.
+        """
+        plant_tasks = TaskRows([p.task for p in plants])
+        if (self._null is not None or self._custom or plants[0].nq != plants[0].n
+                or len(self._groups) != 1 or len(plant_tasks.groups) != 1):
+            return None
+        return _SlidingStages(self, plant_tasks, plant_tasks.same_structure(self._tasks))
+
+
+class _SlidingStages:
+    """:func:`~.sliding_kernels.sliding_stage` of a law's rows on their plants (:meth:`stages`)."""
+
+    def __init__(self, law, plant_tasks, shared_scratch):
+        self._law = law
+        self._arguments = (
+            law._gains, law._minus_K_d, law._full, *plant_tasks.groups[0][1],
+            *law._groups[0][3], shared_scratch,
+        )
+
+    def __call__(self, stage, t, h, S, work, out):
+        x_d, xdot_d, alpha = self._law._at(t)
+        return sliding_stage(stage, t, h, S, work, out, x_d, xdot_d, alpha, *self._arguments)
+
+    def failures(self, Q, info):
+        """``{row: exception}`` of the rows the last stage refused, at its Q."""
+        return self._law._failures(Q, None, info)
 
 
 def _damping_rows(controllers):
-    """(−K_d of every row, stacked; whether any is a full matrix, then all are (B, n, n))."""
+    """(−K_d2 of every row, (B, n, n); whether any row's K_d2 is a full matrix)."""
     gains = [c._minus_K_d for c in controllers]
-    if all(g.ndim == 1 for g in gains):
-        return stack(controllers, "_minus_K_d"), False
-    full = [g if g.ndim == 2 else np.diag(g) for g in gains]
-    return (full[0] if len(full) == 1 else np.array(full)), True
+    full = any(g.ndim == 2 for g in gains)
+    return np.array([g if g.ndim == 2 else np.diag(g) for g in gains]), full
 
 
 class SlidingModeCartesian(Controller):

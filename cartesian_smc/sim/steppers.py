@@ -20,9 +20,11 @@ import pinocchio as pin
 from ..model.tasks import TaskRows
 from ..numerics.batching import RowLaw
 from ..numerics.integrators import rk4_step
+from ..numerics.kernels.stages import rk4_sum, stage_buffer
 
 __all__ = [
-    "PlantDynamics", "law_of", "loop", "plus_of", "note", "interrupted", "one_row", "ideal",
+    "PlantDynamics", "law_of", "loop", "plus_of", "note", "interrupted", "one_row", "staged",
+    "ideal",
 ]
 
 
@@ -45,7 +47,10 @@ class PlantDynamics:
         self._whole = len(self._groups) == 1
 
     def __call__(self, Q, V, U):
-        A = np.empty(V.shape)
+        return self.into(Q, V, U, np.empty(V.shape))
+
+    def into(self, Q, V, U, A):
+        """q̈ of every row into A (B, n); Q, V, U and A C-contiguous (B, ·). Returns A."""
         if self._whole:  # (n, B) column-major views of the row-major (B, n) arrays
             pin.abaInParallel(1, self._groups[0][1], Q.T, V.T, U.T, A.T)
             return A
@@ -56,7 +61,7 @@ class PlantDynamics:
         return A
 
 
-def loop(plants, controllers, failed=None):
+def loop(plants, controllers, failed=None, law=None):
     """The batched right-hand side S' = F(t, S) of the closed loops, for :func:`rk4_step`.
 
     Parameters
@@ -69,6 +74,8 @@ def loop(plants, controllers, failed=None):
     failed : dict, optional
         Filled with ``{row: exception}`` for the rows whose law failed at a
         stage (the first failure of a row is kept).
+    law : callable, optional
+        The controllers' batched law, if already built (:func:`law_of`).
 
     Returns
     -------
@@ -79,7 +86,7 @@ def loop(plants, controllers, failed=None):
         (nq + n + n_z,) and so on.
     """
     nq, n = plants[0].nq, plants[0].n
-    law = law_of(controllers)
+    law = law or law_of(controllers)
     failed = {} if failed is None else failed
     if len(plants) == 1:
         measure, aba = plants[0]._position_jacobian, plants[0]._aba  # WORLD, as a batch's
@@ -190,6 +197,55 @@ def plus_of(plants):
     return plus
 
 
+def staged(stages, plants, h, failed):
+    """``(step, sample)`` of RK4 whose stages are compiled calls, Pinocchio's ABA between them.
+
+    ``stages(stage, t, h, S, work, out) -> failed`` is a law's compiled stage
+    (such as :meth:`~cartesian_smc.control.sliding._SlidingLaw.stages`'s) over
+    :func:`~cartesian_smc.numerics.kernels.stages.stage_buffer`'s ``work``;
+    :func:`~cartesian_smc.numerics.kernels.stages.rk4_sum` ends the step.
+    The stages' times are (t, t + h/2, t + h/2, (k + 1) h) for step k from
+    t = k h: the last is the next step's first (``t + h`` may differ from it
+    in the last bit), whose references the law then evaluates once.  The
+    stages' states and the step's sum are
+    :func:`~cartesian_smc.numerics.integrators.rk4_step`'s.  A batch of one is
+    stepped by the same calls.
+    """
+    B, n, m = len(plants), plants[0].n, plants[0].m
+    dynamics = PlantDynamics(plants)
+    buffer = []  # (work, its views), made at the first step: the state's width is S's
+
+    def run(stage, t, S, out):
+        work, (_, Q, V, U, A, info) = buffer[0]
+        if stages(stage, t, h, S, work, out):
+            note(failed, stages.failures(Q, info))
+        return Q, V, U, A
+
+    def prepared(S):
+        if not buffer:
+            buffer.append(stage_buffer(B, S.shape[1], n))
+        return np.ascontiguousarray(S, dtype=float), np.empty((B, 2 * m + n))
+
+    def outputs(out):
+        return out[:, :m], out[:, m : 2 * m], out[:, 2 * m :]
+
+    def step(k, t, S):
+        S, out = prepared(S)
+        half = t + 0.5 * h
+        for stage, t_stage in ((0, t), (1, half), (2, half), (3, (k + 1) * h)):
+            dynamics.into(*run(stage, t_stage, S, out))
+        S_next = np.empty(S.shape)
+        rk4_sum(h, S, buffer[0][0], n, S_next)
+        return S_next, outputs(out)
+
+    def sample(k, t, S):
+        S, out = prepared(S)
+        run(0, t, S, out)
+        return outputs(out)
+
+    return step, sample
+
+
 def ideal(dt):
     """The paper's continuous closed loop as a batch stepper: RK4 over :func:`loop`.
 
@@ -198,11 +254,17 @@ def ideal(dt):
     and ``sample(k, t, S) -> (X, Xdot, U)`` the outputs at the final state; ``rows``
     are the runs of the batch still in it (their indices in
     :func:`~cartesian_smc.sim.rollouts.simulate_batch`'s ``runs``), for steppers
-    that keep something per run (:mod:`cartesian_smc.sim.realistic`).
+    that keep something per run (:mod:`cartesian_smc.sim.realistic`).  A law
+    with compiled stages (a ``stages(plants)`` method that does not return
+    None) is stepped by :func:`staged`.
     """
 
     def stepper(plants, controllers, failed, rows=None):  # rows: unused here
-        F, plus = loop(plants, controllers, failed), plus_of(plants)
+        law = law_of(controllers)
+        stages = law.stages(plants) if hasattr(law, "stages") else None
+        if stages is not None:
+            return staged(stages, plants, dt, failed)
+        F, plus = loop(plants, controllers, failed, law), plus_of(plants)
 
         def step(k, t, S):
             return rk4_step(F, t, S, dt, plus)

@@ -53,6 +53,9 @@ class PoseTrajectory:
         R, w, w_dot = self.orientation(t)
         R_e = self._reference_t @ R
         phi = pin.log3(R_e)
+        if not (w.any() or w_dot.any()):  # at rest (a constant orientation): φ̇_d = φ̈_d = 0
+            zero = np.zeros(3)
+            return np.concatenate((p, phi)), np.concatenate((dp, zero)), np.concatenate((ddp, zero))
         J = pin.Jlog3(R_e)
         return (
             np.concatenate((p, phi)),

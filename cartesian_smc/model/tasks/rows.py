@@ -58,9 +58,24 @@ class TaskRows:
             key = (task.kind, structure(task.model, task.frame_id))
             groups.setdefault(key, []).append(row)
         self._m, self._n = self.tasks[0].m, self.tasks[0].model.nv
+        self._keys = list(groups)
         self._groups = [
             (np.array(rows), _KernelRows([self.tasks[r] for r in rows])) for rows in groups.values()
         ]
+
+    @property
+    def groups(self) -> list:
+        """``[(rows, (ints, floats))]``: each group's rows and its kernel's task arrays.
+
+        The arrays are :func:`~cartesian_smc.numerics.kernels.tasks.pack`'s for
+        the group's rows, what a kernel calling
+        :func:`~cartesian_smc.numerics.kernels.tasks.row_task` reads.
+        """
+        return [(rows, group._arguments) for rows, group in self._groups]
+
+    def same_structure(self, other) -> bool:
+        """Whether ``other``'s groups are of this one's task kinds and chain structures."""
+        return self._keys == other._keys
 
     def _rows(self, Q, V=None):
         """(X, J, J̇, failures) of every row (J̇ zeros without V)."""

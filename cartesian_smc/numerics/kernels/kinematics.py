@@ -77,7 +77,7 @@ def _motion(u, c, s, out):
     out[2, 1] += s * u[0]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def row_kinematics(q, joints, axis, placements, frame, frame_joint, work, P, R, J):
     """One row's placements of :func:`frame_kinematics`: P, R and J written in place.
 

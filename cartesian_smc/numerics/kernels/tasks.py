@@ -60,15 +60,19 @@ def unpack(ints, floats, B):
     """The views of :func:`pack`'s arrays for B rows: the ``layout`` of :func:`row_task`."""
     kind, m, nv, frame_joint, nj = ints[0], ints[1], ints[2], ints[3], ints[4]
     joints = ints[5 : 5 + 5 * nj].reshape((5, nj))
-    sizes = np.array([1, 3 * nj, 12 * nj * B, 12 * B, 9 * B, 6 * B, 9 * B])
-    end = np.cumsum(sizes)
+    e0 = 1
+    e1 = e0 + 3 * nj  # offsets by hand: an array of sizes and its cumsum cost two allocations
+    e2 = e1 + 12 * nj * B
+    e3 = e2 + 12 * B
+    e4 = e3 + 9 * B
+    e5 = e4 + 6 * B
     max_angle = floats[0]
-    axis = floats[end[0] : end[1]].reshape((nj, 3))
-    placements = floats[end[1] : end[2]].reshape((B, nj, 3, 4))
-    frame = floats[end[2] : end[3]].reshape((B, 3, 4))
-    axes = floats[end[3] : end[4]].reshape((B, 3, 3))
-    normal = floats[end[4] : end[5]].reshape((B, 2, 3))
-    reference_t = floats[end[5] : end[6]].reshape((B, 3, 3))
+    axis = floats[e0:e1].reshape((nj, 3))
+    placements = floats[e1:e2].reshape((B, nj, 3, 4))
+    frame = floats[e2:e3].reshape((B, 3, 4))
+    axes = floats[e3:e4].reshape((B, 3, 3))
+    normal = floats[e4:e5].reshape((B, 2, 3))
+    reference_t = floats[e5 : e5 + 9 * B].reshape((B, 3, 3))
     return (kind, m, nv, frame_joint, joints, max_angle, axis, placements, frame, axes, normal,
             reference_t)
 

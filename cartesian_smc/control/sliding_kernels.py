@@ -1,0 +1,281 @@
+"""Case 2's law compiled: one row's eqs. (12)–(14) and (17), for a batch and for an RK4 stage.
+
+With Δx = x − x_d, Δẋ = ẋ − ẋ_d (x and ẋ measured), eq. (13) and the solve of
+(12)/(14) are :func:`_row_law`, (17) is :func:`_row_damping`; each is written
+once and called by
+
+* :func:`sliding_law`, the law of B rows at given measurements (the
+  controller's ``torque`` and the Python closed loop), and
+* :func:`sliding_stage`, one RK4 stage of B closed loops: the stage's state
+  (:mod:`cartesian_smc.numerics.kernels.stages`), the plant's measurement
+  x = f(q), ẋ = J q̇ on the true robot, then the same two functions; Pinocchio's
+  ABA gives q̈ between two stages.
+
+so that the law the benchmark times is the law every run uses.  Ĵ is the
+estimate's task kernel (:mod:`cartesian_smc.numerics.kernels.tasks`), the
+solve the checked LU of :mod:`cartesian_smc.numerics.kernels.lu`.  At
+t = t₀ = 0, S_e = 0 exactly (z(0) holds S_x(t₀), so sgn(S_e(t₀)) = 0 does
+not hang on the last bit of S_x).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..numerics.kernels.lu import row_factor, row_solve
+from ..numerics.kernels.stages import carve, stage_state
+from ..numerics.kernels.tasks import row_task, scratch, unpack
+
+__all__ = [
+    "surfaces", "sliding_law", "damping_rows", "sliding_stage", "DONE", "SINGULAR",
+    "ORIENTATION", "PLANT_ORIENTATION",
+]
+
+#: A row's status (the kernels' ``info[:, 0]``): computed, Ĵ refused (its rcond beside it),
+#: the estimate's orientation refused, the plant's orientation refused (the angle beside them).
+DONE, SINGULAR, ORIENTATION, PLANT_ORIENTATION = 0.0, 1.0, 2.0, 3.0
+
+
+@njit(cache=True, inline="always")
+def _row_surface(t, x, xdot, z, x_d, xdot_d, alpha, kappa, S_e):
+    """S_e = S_x − S_d of eq. (13) for one row into ``S_e`` (m,); 0 at t = 0."""
+    m = x.shape[0]
+    if t == 0.0:  # S_e(t₀) = S_x(t₀) − S_x(t₀) = 0 by construction, exactly
+        S_e[:] = 0.0
+        return
+    decay = math.exp(-kappa * t)
+    for i in range(m):
+        S_x = (xdot[i] - xdot_d[i]) + alpha[i] * (x[i] - x_d[i])  # (13): S_x = Δẋ + α₂Δx
+        S_e[i] = S_x - z[m + i] * decay  # (13): S_e = S_x − S_x(t₀) e^{−κt}
+
+
+@njit(cache=True)
+def surfaces(t, X, Xdot, Z, x_d, xdot_d, alpha, kappa):
+    """S_e = S_x − S_d of eq. (13) per row, shape (N, m); S_e = 0 where t = 0.
+
+    Parameters
+    ----------
+    t : ndarray, shape (N,)
+        Time (s) of each row.
+    X, Xdot, x_d, xdot_d : ndarray, shape (N, m)
+        Measured and desired task position (m) and velocity (m/s).
+    Z : ndarray, shape (N, 2m)
+        Controller states (σ, S_x(t₀)).
+    alpha : ndarray, shape (N, m)
+        α₂(t) (1/s).
+    kappa : ndarray, shape (N,)
+        κ (1/s).
+    """
+    out = np.empty(X.shape)
+    for r in range(X.shape[0]):
+        _row_surface(t[r], X[r], Xdot[r], Z[r], x_d[r], xdot_d[r], alpha[r], kappa[r], out[r])
+    return out
+
+
+@njit(cache=True)
+def _lu_scratch(n, m):
+    """Scratch of :func:`_row_law`: Ĵ's LU factors, pivots, two vectors and the estimate's x̂."""
+    return np.empty((n, n)), np.empty(n, dtype=np.int64), np.empty(n), np.empty(n), np.empty(m)
+
+
+@njit(cache=True, inline="always")
+def _row_law(b, t, q, x, xdot, z, x_d, xdot_d, alpha, g, square, layout, work, lu, zdot, S_e,
+             X_r, v_r, J, info):
+    """One row's σ̇ (into zdot (2m,)), S_e, Ẋ_r2, Ĵ and q̇_r = Ĵ⁻¹ Ẋ_r2 (eqs. 12–14).
+
+    ``g`` is the row's (γ_p (m entries), κ, the sign's width, rcond_min),
+    ``layout`` and ``work`` the estimates' task arrays and scratch, ``lu``
+    :func:`_lu_scratch`'s.  ``info`` (2,) gets (status, value): DONE and Ĵ's
+    rcond, SINGULAR and its rcond, or ORIENTATION and the rotation angle.
+    v_r is NaN where refused or not ``square``.
+    """
+    m = x.shape[0]
+    LU, piv, u, sign, x_hat = lu
+    _row_surface(t, x, xdot, z, x_d, xdot_d, alpha, g[m], S_e)
+    width = g[m + 1]
+    for i in range(m):
+        s = S_e[i]
+        zdot[i] = np.sign(s) if width == 0.0 else math.tanh(s / width)  # (13): σ̇
+        zdot[m + i] = 0.0  # Ṡ_x(t₀) = 0
+        # (13): Ẋ_r2 = ẋ_d − α₂Δx + S_d − γ_p σ, which is ẋ − S_e − γ_p σ since
+        # S_e = ẋ − ẋ_d + α₂Δx − S_d
+        X_r[i] = xdot[i] - s - g[i] * z[i]
+    v_r[:] = np.nan
+    angle = row_task(b, q, layout, work, x_hat, J)
+    info[0], info[1] = DONE, angle
+    if not angle <= layout[5]:
+        info[0] = ORIENTATION
+        return
+    if not square:
+        return
+    rcond = row_factor(J, LU, piv, u, sign, g[m + 2])
+    info[1] = rcond
+    if not rcond >= g[m + 2]:
+        info[0] = SINGULAR
+        return
+    row_solve(LU, piv, X_r, v_r)  # (12), (14): q̇_r = Ĵ⁻¹ Ẋ_r2
+
+
+@njit(cache=True, inline="always")
+def _row_damping(minus_K_d, full, v, v_r, u):
+    """(17): u = −K_d2 Ŝ_r2 with Ŝ_r2 = q̇ − q̇_r (12), −K_d2 (n, n) full or its diagonal."""
+    n = v.shape[0]
+    for i in range(n):
+        if full:
+            s = 0.0
+            for j in range(n):
+                s += minus_K_d[i, j] * (v[j] - v_r[j])
+            u[i] = s
+        else:
+            u[i] = minus_K_d[i, i] * (v[i] - v_r[i])
+
+
+@njit(cache=True)
+def damping_rows(minus_K_d, full, V, V_r):
+    """(17) of every row: U (B, n) from −K_d2 (B, n, n), q̇ and q̇_r (B, n)."""
+    U = np.empty(V.shape)
+    for b in range(V.shape[0]):
+        _row_damping(minus_K_d[b], full, V[b], V_r[b], U[b])
+    return U
+
+
+@njit(cache=True)
+def sliding_law(t, Q, V, X, Xdot, Z, x_d, xdot_d, alpha, gains, minus_K_d, full, square, ints,
+                floats):
+    """Eqs. (12), (13), (14) and, for a square Ĵ, (17) of every row.
+
+    Parameters
+    ----------
+    t : float
+        Time (s).
+    Q, V : ndarray, shape (B, nq), (B, n)
+        Joint positions (rad) and velocities (rad/s).
+    X, Xdot : ndarray, shape (B, m)
+        Measured task position (m, rad) and velocity.
+    Z : ndarray, shape (B, 2m)
+        Controller states (σ, S_x(t₀)).
+    x_d, xdot_d, alpha : ndarray, shape (B, m) or (1, m)
+        The desired task position and velocity and α₂(t) (1/s), per row or
+        one for all rows.
+    gains : ndarray, shape (B, m + 3)
+        Per row γ_p (m/s², m entries), κ (1/s), the sign's width (0: sgn,
+        > 0: tanh(s / width)) and the smallest accepted rcond of Ĵ.
+    minus_K_d : ndarray, shape (B, n, n)
+        −K_d2 (N·m·s/rad) per row; only its diagonal is read unless ``full``.
+    full : bool
+        Whether K_d2 is a full matrix.
+    square : bool
+        Solve Ĵ q̇_r = Ẋ_r2 and apply (17) (a square Ĵ without redundancy);
+        else q̇_r and u are left to the caller (the (N3) of :mod:`.nullspace`
+        and :func:`damping_rows`).
+    ints, floats : ndarray
+        The estimates' task arrays (:func:`~cartesian_smc.numerics.kernels.tasks.pack`).
+
+    Returns
+    -------
+    ndarray, shape (B (4m + 2n + m n + 2),)
+        ż = (σ̇, 0) (B, 2m), S_e (B, m), Ẋ_r2 (B, m), q̇_r (B, n) and u (B, n)
+        (NaN where refused or not ``square``), Ĵ (B, m, n) and per row
+        (status, value) (B, 2) as :func:`_row_law` gives them; one after the other.
+    """
+    B, n, m = Q.shape[0], V.shape[1], X.shape[1]
+    layout = unpack(ints, floats, B)
+    out = np.empty(B * (4 * m + 2 * n + m * n + 2))
+    e = np.cumsum(np.array([2 * m, m, m, n, n, m * n, 2]) * B)
+    Zdot = out[: e[0]].reshape((B, 2 * m))
+    S_e = out[e[0] : e[1]].reshape((B, m))
+    X_r = out[e[1] : e[2]].reshape((B, m))
+    V_r = out[e[2] : e[3]].reshape((B, n))
+    U = out[e[3] : e[4]].reshape((B, n))
+    J = out[e[4] : e[5]].reshape((B, m, n))
+    info = out[e[5] :].reshape((B, 2))
+    work, lu = scratch(layout[4].shape[1], n), _lu_scratch(n, m)
+    for b in range(B):
+        r = b if x_d.shape[0] > 1 else 0
+        a = b if alpha.shape[0] > 1 else 0
+        _row_law(b, t, Q[b], X[b], Xdot[b], Z[b], x_d[r], xdot_d[r], alpha[a], gains[b], square,
+                 layout, work, lu, Zdot[b], S_e[b], X_r[b], V_r[b], J[b], info[b])
+        if square:
+            _row_damping(minus_K_d[b], full, V[b], V_r[b], U[b])
+        else:
+            U[b] = np.nan
+    return out
+
+
+@njit(cache=True)
+def sliding_stage(stage, t, h, S, work, out, x_d, xdot_d, alpha, gains, minus_K_d, full,
+                  plant_ints, plant_floats, ints, floats, shared_scratch):
+    """One RK4 stage of B closed loops under Case 2's law, square Ĵ (module docstring).
+
+    Parameters
+    ----------
+    stage : int
+        0–3 (:func:`~cartesian_smc.numerics.kernels.stages.stage_state`).
+    t, h : float
+        The stage's time and the step (s).
+    S : ndarray, shape (B, 2n + 2m)
+        The rows' states (q, q̇, z) at the step's start.
+    work : ndarray
+        :func:`~cartesian_smc.numerics.kernels.stages.stage_buffer`'s: the
+        stage's derivative (q̇, ·, ż) goes into its K[stage], the stage's q,
+        q̇ and u into its Q, V, U for ABA, each row's (status, value) into its info.
+    out : ndarray, shape (B, 2m + n)
+        At stage 0, the step's outputs (x, ẋ, u) per row.
+    x_d, xdot_d, alpha, gains, minus_K_d, full, ints, floats
+        As :func:`sliding_law`'s, at the stage's time.
+    plant_ints, plant_floats : ndarray
+        The plants' task arrays: the true robots measured.
+    shared_scratch : bool
+        The plants' and the estimates' chains have one structure (one scratch serves both).
+
+    Returns
+    -------
+    int
+        How many rows failed (their u is NaN; their info says why:
+        PLANT_ORIENTATION and the angle where the plant's orientation was refused).
+    """
+    B, width = S.shape
+    n, m = minus_K_d.shape[1], x_d.shape[1]
+    K, Qs, Vs, Us, As, info = carve(work, B, width, n)
+    plant, layout = unpack(plant_ints, plant_floats, B), unpack(ints, floats, B)
+    work_p = scratch(plant[4].shape[1], n)
+    work_e = work_p if shared_scratch else scratch(layout[4].shape[1], n)
+    lu = _lu_scratch(n, m)
+    y, x, xdot, u = np.empty(width), np.empty(m), np.empty(m), np.empty(n)
+    J_p, J_e, zdot = np.empty((m, n)), np.empty((m, n)), np.empty(2 * m)
+    S_e, X_r, v_r = np.empty(m), np.empty(m), np.empty(n)
+    failed = 0
+    for b in range(B):
+        stage_state(stage, h, S, K, As, b, n, y)
+        q, v, z = y[:n], y[n : 2 * n], y[2 * n :]
+        angle = row_task(b, q, plant, work_p, x, J_p)  # x = f(q) on the true robot
+        for i in range(m):  # ẋ = J q̇
+            s = 0.0
+            for j in range(n):
+                s += J_p[i, j] * v[j]
+            xdot[i] = s
+        r = b if x_d.shape[0] > 1 else 0
+        a = b if alpha.shape[0] > 1 else 0
+        _row_law(b, t, q, x, xdot, z, x_d[r], xdot_d[r], alpha[a], gains[b], True, layout,
+                 work_e, lu, zdot, S_e, X_r, v_r, J_e, info[b])
+        _row_damping(minus_K_d[b], full, v, v_r, u)
+        if not angle <= plant[5]:  # the plant's refusal is the row's (its x is NaN)
+            info[b, 0], info[b, 1] = PLANT_ORIENTATION, angle
+            u[:] = np.nan
+        if info[b, 0] != DONE:
+            failed += 1
+        k = K[stage, b]
+        for i in range(n):
+            Qs[b, i], Vs[b, i], Us[b, i] = q[i], v[i], u[i]
+            k[i] = v[i]
+        for i in range(2 * m):
+            k[2 * n + i] = zdot[i]
+        if stage == 0:
+            for i in range(m):
+                out[b, i], out[b, m + i] = x[i], xdot[i]
+            for i in range(n):
+                out[b, 2 * m + i] = u[i]
+    return failed
