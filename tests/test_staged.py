@@ -64,7 +64,8 @@ def test_the_staged_runs_are_the_python_loops_runs(robot, python_loop):
 def test_a_staged_step_is_the_python_step_for_a_batch_with_its_own_errors(python_loop):
     """One step of 8 rows whose estimates differ: the state after it and (x, ẋ, u) at its start."""
     base = Scenario("case2", robot="ur5")
-    batch = [build(base.replace(dynamic_error=e, kinematic_error=e)) for e in np.linspace(0, 0.9, 8)]
+    errors = np.linspace(0, 0.9, 8)
+    batch = [build(base.replace(dynamic_error=e, kinematic_error=e)) for e in errors]
     plants, controllers = [b[0] for b in batch], [b[1] for b in batch]
     rng = np.random.default_rng(3)
     q = np.array([b.q0 for b in batch]) + 0.05 * rng.standard_normal((8, 6))
