@@ -221,26 +221,28 @@ class _SlidingLaw:
         if (self._null is not None or self._custom or plants[0].nq != plants[0].n
                 or len(self._groups) != 1 or len(plant_tasks.groups) != 1):
             return None
-        return _SlidingStages(self, plant_tasks, plant_tasks.same_structure(self._tasks))
+        return _sliding_stages(self, plant_tasks, plant_tasks.same_structure(self._tasks))
 
 
-class _SlidingStages:
-    """:func:`~.sliding_kernels.sliding_stage` of a law's rows on their plants (:meth:`stages`)."""
+def _sliding_stages(law, plant_tasks, shared_scratch):
+    """:func:`~.sliding_kernels.sliding_stage` of a law's rows on their plants (:meth:`stages`).
 
-    def __init__(self, law, plant_tasks, shared_scratch):
-        self._law = law
-        self._arguments = (
-            law._gains, law._minus_K_d, law._full, *plant_tasks.groups[0][1],
-            *law._groups[0][3], shared_scratch,
-        )
+    A closure with its arguments bound: a batch of one's stage pays for every
+    attribute looked up.
+    """
+    at, last = law._at, (law._gains, law._minus_K_d, law._full, *plant_tasks.groups[0][1],
+                         *law._groups[0][3], shared_scratch)
 
-    def __call__(self, stage, t, h, S, work, out):
-        x_d, xdot_d, alpha = self._law._at(t)
-        return sliding_stage(stage, t, h, S, work, out, x_d, xdot_d, alpha, *self._arguments)
+    def stages(stage, t, h, S, work, out):
+        x_d, xdot_d, alpha = at(t)
+        return sliding_stage(stage, t, h, S, work, out, x_d, xdot_d, alpha, *last)
 
-    def failures(self, Q, info):
+    def failures(Q, info):
         """``{row: exception}`` of the rows the last stage refused, at its Q."""
-        return self._law._failures(Q, None, info)
+        return law._failures(Q, None, info)
+
+    stages.failures = failures
+    return stages
 
 
 def _damping_rows(controllers):

@@ -14,9 +14,12 @@ its stepper from the same parts.  A failing row is noted, not raised, so that
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pinocchio as pin
 
+from ..control.protocol import n_state
 from ..model.tasks import TaskRows
 from ..numerics.batching import RowLaw
 from ..numerics.integrators import rk4_step
@@ -48,6 +51,13 @@ class PlantDynamics:
 
     def __call__(self, Q, V, U):
         return self.into(Q, V, U, np.empty(V.shape))
+
+    def bound(self, Q, V, U, A):
+        """``aba()``: :meth:`into` of these arrays, bound once (a batch of one's stage pays
+        for every attribute and view a call makes)."""
+        if self._whole:
+            return functools.partial(pin.abaInParallel, 1, self._groups[0][1], Q.T, V.T, U.T, A.T)
+        return functools.partial(self.into, Q, V, U, A)
 
     def into(self, Q, V, U, A):
         """q̈ of every row into A (B, n); Q, V, U and A C-contiguous (B, ·). Returns A."""
@@ -197,51 +207,50 @@ def plus_of(plants):
     return plus
 
 
-def staged(stages, plants, h, failed):
+def staged(stages, plants, width, h, failed):
     """``(step, sample)`` of RK4 whose stages are compiled calls, Pinocchio's ABA between them.
 
     ``stages(stage, t, h, S, work, out) -> failed`` is a law's compiled stage
     (such as :meth:`~cartesian_smc.control.sliding._SlidingLaw.stages`'s) over
-    :func:`~cartesian_smc.numerics.kernels.stages.stage_buffer`'s ``work``;
+    :func:`~cartesian_smc.numerics.kernels.stages.stage_buffer`'s ``work``, for
+    rows of state width ``width``;
     :func:`~cartesian_smc.numerics.kernels.stages.rk4_sum` ends the step.
     The stages' times are (t, t + h/2, t + h/2, (k + 1) h) for step k from
     t = k h: the last is the next step's first (``t + h`` may differ from it
     in the last bit), whose references the law then evaluates once.  The
     stages' states and the step's sum are
     :func:`~cartesian_smc.numerics.integrators.rk4_step`'s.  A batch of one is
-    stepped by the same calls.
+    stepped by the same calls (the four stages written out: a loop over them
+    costs a batch of one more than its arithmetic).
     """
     B, n, m = len(plants), plants[0].n, plants[0].m
-    dynamics = PlantDynamics(plants)
-    buffer = []  # (work, its views), made at the first step: the state's width is S's
+    work, (_, Q, V, U, A, info) = stage_buffer(B, width, n)
+    aba = PlantDynamics(plants).bound(Q, V, U, A)
+    shape = (B, 2 * m + n)
 
-    def run(stage, t, S, out):
-        work, (_, Q, V, U, A, info) = buffer[0]
-        if stages(stage, t, h, S, work, out):
+    def stage(number, t, S, out):
+        if stages(number, t, h, S, work, out):
             note(failed, stages.failures(Q, info))
-        return Q, V, U, A
-
-    def prepared(S):
-        if not buffer:
-            buffer.append(stage_buffer(B, S.shape[1], n))
-        return np.ascontiguousarray(S, dtype=float), np.empty((B, 2 * m + n))
-
-    def outputs(out):
-        return out[:, :m], out[:, m : 2 * m], out[:, 2 * m :]
 
     def step(k, t, S):
-        S, out = prepared(S)
+        out = np.empty(shape)
         half = t + 0.5 * h
-        for stage, t_stage in ((0, t), (1, half), (2, half), (3, (k + 1) * h)):
-            dynamics.into(*run(stage, t_stage, S, out))
+        stage(0, t, S, out)
+        aba()
+        stage(1, half, S, out)
+        aba()
+        stage(2, half, S, out)
+        aba()
+        stage(3, (k + 1) * h, S, out)
+        aba()
         S_next = np.empty(S.shape)
-        rk4_sum(h, S, buffer[0][0], n, S_next)
-        return S_next, outputs(out)
+        rk4_sum(h, S, work, n, S_next)
+        return S_next, (out[:, :m], out[:, m : 2 * m], out[:, 2 * m :])
 
     def sample(k, t, S):
-        S, out = prepared(S)
-        run(0, t, S, out)
-        return outputs(out)
+        out = np.empty(shape)
+        stage(0, t, S, out)
+        return out[:, :m], out[:, m : 2 * m], out[:, 2 * m :]
 
     return step, sample
 
@@ -263,7 +272,8 @@ def ideal(dt):
         law = law_of(controllers)
         stages = law.stages(plants) if hasattr(law, "stages") else None
         if stages is not None:
-            return staged(stages, plants, dt, failed)
+            width = plants[0].nq + plants[0].n + n_state(controllers[0])
+            return staged(stages, plants, width, dt, failed)
         F, plus = loop(plants, controllers, failed, law), plus_of(plants)
 
         def step(k, t, S):
