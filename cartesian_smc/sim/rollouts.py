@@ -21,7 +21,6 @@ numbers whichever batch it runs in.
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import numpy as np
@@ -30,6 +29,7 @@ from ..control.protocol import n_state
 from ..errors import RunInterrupted, SimulationError, SingularJacobianError, format_vector
 from ..io.result import Result
 from ..numerics.batching import key
+from ..numerics.kernels.stages import within
 from .steppers import ideal
 
 __all__ = ["Run", "batch_group", "simulate_batch", "MAX_SPEED"]
@@ -136,23 +136,6 @@ def _desired(dt, steps):
         return x_d[:count], xdot_d[:count]
 
     return desired
-
-
-def _within(S, nq: int, n: int, max_speed: float) -> bool:
-    """Whether every row of S is finite with its joint speeds within ``max_speed``.
-
-    Three reductions of the whole batch, the check of every step: a non-finite
-    entry makes the sum non-finite (a finite sum's overflow only sends the step to
-    :func:`_diverged`, which finds no row), a NaN speed fails both comparisons.
-    """
-    V = S[:, nq : nq + n]  # the ufuncs' reduce: the methods' Python wrappers cost as much
-    return bool(
-        _MAX(V, None) <= max_speed and _MIN(V, None) >= -max_speed
-        and math.isfinite(_SUM(S, None))
-    )
-
-
-_MAX, _MIN, _SUM = np.maximum.reduce, np.minimum.reduce, np.add.reduce
 
 
 def _diverged(S, nq: int, n: int, max_speed: float, t: float, dt: float):
@@ -278,7 +261,7 @@ def simulate_batch(
                 record.add(k, alive, S, X, Xdot, U)
             if k == steps or not len(alive):
                 break
-            if not _within(S_next, nq, n, max_speed):  # then find the rows, and why
+            if not within(S_next, nq, n, max_speed):  # then find the rows, and why
                 bad, errors = _diverged(S_next, nq, n, max_speed, t, dt)
                 if bad:
                     stop(bad, t + dt, errors)
