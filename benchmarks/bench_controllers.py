@@ -4,7 +4,7 @@
 
 Everything is timed in the same run, on the paper's experiments (Table 1 arm,
 Table 2 gains, 95% error; the baselines with their rule's gains) and on Case 2
-tracking a 6-D pose on ur5 (``--pose-robot``), at 16 states recorded along each
+tracking a 6-D pose on ur5 and panda (``--pose-robot``), at 16 states recorded along each
 controller's own 3 s run, visited in turn (:mod:`cartesian_smc.study.costs`):
 
 * ``torque``: one controller evaluation u, ż = controller.torque(t, q, q̇, x, ẋ, z);
@@ -49,6 +49,8 @@ TARGETS = (
     ("case2", "batched_step_over_mj_step", 1.0, "batched step per run / mj_step, paper's arm"),
     ("case2 on ur5", "batched_step_over_mj_step", 1.5,
      "batched step per run / mj_step, ur5 6-D pose"),
+    ("case2 on panda", "batched_step_over_mj_step", 2.0,
+     "batched step per run / mj_step, panda 6-D pose (redundant)"),
     ("case2", "run_step_over_mj_step", 4.0, "one run's whole-run step / mj_step, paper's arm"),
     ("case2", "torque_over_floor", 3.0, "Case 2 torque, one call / its floor"),
     ("case2", "build_ms", 10.0, "building a scenario after the first, ms (paper's arm)"),
@@ -80,8 +82,8 @@ def main(argv=None):
         help="controllers on the paper's arm (default: the paper's three and the baselines)",
     )
     parser.add_argument(
-        "--pose-robot", default="ur5",
-        help="also Case 2 on this robot's 6-D pose task (default ur5; 'none' to skip)",
+        "--pose-robot", nargs="+", default=["ur5", "panda"],
+        help="also Case 2 on these robots' 6-D pose tasks (default ur5 panda; 'none' to skip)",
     )
     parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results")
     args = parser.parse_args(argv)
@@ -89,8 +91,7 @@ def main(argv=None):
 
     load_start = os.getloadavg()
     runs = [(name, "paper") for name in args.controllers]
-    if args.pose_robot != "none":
-        runs.append(("case2", args.pose_robot))
+    runs += [("case2", robot) for robot in args.pose_robot if robot != "none"]
     rows, bars = [], []
     for name, robot in runs:
         row, timings = bench(name, args.repeats, args.number, experiment_repeats, robot)

@@ -35,7 +35,7 @@ def test_benchmark_script_runs(script, tmp_path):
     assert "µs" in out
     if script.stem in ("bench_controllers", "bench_sweeps"):  # issue 25's targets, each measured
         lines = [line for line in out.splitlines() if line.startswith("target: ")]
-        expected = 6 if script.stem == "bench_controllers" else 1
+        expected = 7 if script.stem == "bench_controllers" else 1
         assert len(lines) == expected and all("measured " in line for line in lines), lines
     if script.stem == "bench_controllers":  # the load the ratios were measured at
         assert "load average (1, 5, 15 min): start " in out
