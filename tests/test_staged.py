@@ -11,7 +11,12 @@ import numpy as np
 import pytest
 
 from cartesian_smc.control.sliding import _SlidingLaw
-from cartesian_smc.errors import SimulationError, SingularJacobianError
+from cartesian_smc.errors import (
+    OrientationSingularityError,
+    SimulationError,
+    SingularJacobianError,
+)
+from cartesian_smc.io.result import Result
 from cartesian_smc.sim.rollouts import Run, simulate_batch
 from cartesian_smc.sim.steppers import ideal, law_of
 from cartesian_smc.study import Scenario, build, run
@@ -109,3 +114,26 @@ def test_a_singular_row_stops_at_t0_in_the_staged_loop_as_in_the_python_loop(pyt
             np.testing.assert_array_equal(alone.q, outcome.q)
     python_loop()
     assert str(_outcomes([runs[1]])[0]) == str(stopped)
+
+
+def test_a_plant_beyond_the_largest_rotation_stops_as_in_the_python_loop(python_loop):
+    """ur5's wrist starts 166° from the pose task's reference, turning at 20 rad/s: the true
+    robot passes 170° within a few steps and the row stops there with the plant's angle (its
+    estimate, 50 % wrong, has another); the rows beside it go on."""
+    plant, controller, trajectory = build(Scenario("case2", robot="ur5", kinematic_error=0.5))
+    q0, v0 = plant.home.copy(), np.zeros(6)
+    turned, turning = q0.copy(), v0.copy()
+    turned[5] += 2.9
+    turning[5] = 20.0
+    runs = [Run(plant, controller, trajectory, q, v, {})
+            for q, v in ((q0, v0), (turned, turning), (q0, v0))]
+    outcomes = _outcomes(runs)
+    stopped = outcomes[1]
+    assert isinstance(stopped, SimulationError) and 0.0 < stopped.t < 0.05
+    assert isinstance(stopped.__cause__, OrientationSingularityError)
+    assert isinstance(outcomes[0], Result) and isinstance(outcomes[2], Result)
+    np.testing.assert_array_equal(outcomes[0].u, outcomes[2].u)
+    python_loop()
+    python = _outcomes(runs)
+    assert str(python[1]) == str(stopped)
+    _agree(python[0], outcomes[0])

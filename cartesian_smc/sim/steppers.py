@@ -10,7 +10,8 @@ the rows whose plants share one dynamic model, ABA row by row otherwise
 continuous loop integrated by RK4; a law with compiled stages (Case 2's)
 is stepped by :func:`staged` instead, one compiled call per stage
 (measurement, law and the stage's state) with ABA between two;
-:mod:`cartesian_smc.sim.realistic` builds its stepper from the Python parts.  A failing row is noted, not raised, so that
+:mod:`cartesian_smc.sim.realistic` builds its stepper from the Python parts.
+A failing row is noted, not raised, so that
 :func:`cartesian_smc.sim.rollouts.simulate_batch` takes it out of the batch.
 """
 
