@@ -8,6 +8,7 @@ the last stage's time (k + 1) h for t + h), so the runs agree to rounding.
 """
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 from cartesian_smc.control.sliding import _SlidingLaw
@@ -118,10 +119,14 @@ def test_a_singular_row_stops_at_t0_in_the_staged_loop_as_in_the_python_loop(pyt
 
 def test_a_plant_beyond_the_largest_rotation_stops_as_in_the_python_loop(python_loop):
     """ur5's wrist starts 166° from the pose task's reference, turning at 20 rad/s: the true
-    robot passes 170° within a few steps and the row stops there with the plant's angle (its
-    estimate, 50 % wrong, has another); the rows beside it go on."""
-    plant, controller, trajectory = build(Scenario("case2", robot="ur5", kinematic_error=0.5))
-    q0, v0 = plant.home.copy(), np.zeros(6)
+    robot, whose task reference is turned 4° from the estimate's, passes 170° within a few
+    steps; the row stops there with the plant's angle, not the estimate's, as in the Python
+    loop, and the rows beside it go on."""
+    _, controller, trajectory = build(Scenario("case2", robot="ur5"))
+    estimate = controller.estimate
+    turn = pin.exp3(np.array([0.0, 0.0, np.radians(4.0)]))
+    plant = estimate.with_task("pose", reference=estimate.task.reference @ turn)
+    q0, v0 = estimate.home.copy(), np.zeros(6)
     turned, turning = q0.copy(), v0.copy()
     turned[5] += 2.9
     turning[5] = 20.0
@@ -130,7 +135,12 @@ def test_a_plant_beyond_the_largest_rotation_stops_as_in_the_python_loop(python_
     outcomes = _outcomes(runs)
     stopped = outcomes[1]
     assert isinstance(stopped, SimulationError) and 0.0 < stopped.t < 0.05
-    assert isinstance(stopped.__cause__, OrientationSingularityError)
+    cause = stopped.__cause__
+    assert isinstance(cause, OrientationSingularityError)
+    q = stopped.state[:6]  # the step's start; the refusal came at one of its stages
+    angles = [np.degrees(np.linalg.norm(pin.log3(r.task.reference.T @ r.placement(q).rotation)))
+              for r in (plant, estimate)]
+    assert abs(angles[0] - angles[1]) > 1.0
     assert isinstance(outcomes[0], Result) and isinstance(outcomes[2], Result)
     np.testing.assert_array_equal(outcomes[0].u, outcomes[2].u)
     python_loop()
