@@ -34,9 +34,14 @@ __all__ = [
     "ORIENTATION", "PLANT_ORIENTATION",
 ]
 
-#: A row's status (the kernels' ``info[:, 0]``): computed, Ĵ refused (its rcond beside it),
-#: the estimate's orientation refused, the plant's orientation refused (the angle beside them).
-DONE, SINGULAR, ORIENTATION, PLANT_ORIENTATION = 0.0, 1.0, 2.0, 3.0
+#: A row's status in the kernels' ``info[:, 0]``: computed (Ĵ's rcond beside it).
+DONE = 0.0
+#: A row's status: Ĵ refused (its rcond beside it).
+SINGULAR = 1.0
+#: A row's status: the estimate's orientation refused (the rotation angle beside it).
+ORIENTATION = 2.0
+#: A row's status: the plant's orientation refused at a stage (the rotation angle beside it).
+PLANT_ORIENTATION = 3.0
 
 
 @njit(cache=True, inline="always")
