@@ -55,10 +55,10 @@ def limit_summary(result, robot, samples: int = SAMPLES) -> dict:
     with np.errstate(divide="ignore", invalid="ignore"):
         speed = np.where(speed_limit > 0, np.abs(v).max(axis=0) / speed_limit, np.nan)
     rows = np.unique(np.linspace(0, len(q) - 1, min(samples, len(q))).astype(int))
-    w, rcond = np.inf, np.inf
-    for k in rows:
-        sigma = np.linalg.svd(robot.jacobian(q[k]), compute_uv=False)
-        w, rcond = min(w, float(np.prod(sigma))), min(rcond, float(sigma[-1] / sigma[0]))
+    # one stacked SVD (LAPACK per matrix: the numbers of one call each)
+    sigma = np.linalg.svd(np.array([robot.jacobian(q[k]) for k in rows]), compute_uv=False)
+    w = float(np.prod(sigma, axis=1).min())
+    rcond = float((sigma[:, -1] / sigma[:, 0]).min())
     names = robot.joint_names
     limited = np.isfinite(margin)
     posture = None
