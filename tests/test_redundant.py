@@ -139,7 +139,7 @@ def test_the_rank_bound_is_below_the_squared_ratio_and_within_m_to_the_three_hal
     _, bound, undecided = factor_generalised(J, J, False, 0 * ones, 1e-4 * ones)
     sigma = np.linalg.svd(J, compute_uv=False)
     ratio2 = (sigma[:, -1] / sigma[:, 0]) ** 2
-    assert undecided == 0
+    assert len(undecided) == 0
     assert np.all(bound <= ratio2 * (1 + 1e-12)) and np.all(bound >= ratio2 / 6**1.5)
 
 

@@ -39,10 +39,10 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import SingularJacobianError
-from .kernels.generalised import MARGIN, apply_generalised, factor_generalised
+from .kernels.generalised import apply_generalised, factor_generalised
 from .linalg import factor_checked, lu_solve
 
-__all__ = ["GeneralisedInverse", "solve_any"]
+__all__ = ["GeneralisedInverse", "refusal", "solve_any"]
 
 
 class GeneralisedInverse:
@@ -85,11 +85,11 @@ class GeneralisedInverse:
             W = np.ascontiguousarray(np.broadcast_to(weight, (B,) + weight.shape[-2:]), dtype=float)
         self._factors, bound, undecided = factor_generalised(Js, W, weighted, lam, limits)
         self.failures = dict(failed) if failed else {}
-        if undecided:
+        if len(undecided):
             Qs = Q[None] if self._one else Q
-            for b in np.flatnonzero(~(bound >= limits**2 * (1.0 + MARGIN))).tolist():
+            for b in undecided.tolist():
                 if b not in self.failures:
-                    error = _refusal(Js[b], Qs[b], limits[b], lam[b], bound[b], label)
+                    error = refusal(Js[b], Qs[b], limits[b], lam[b], bound[b], label)
                     if error is not None:
                         self.failures[b] = error
         ok = np.ones(B, dtype=bool)
@@ -130,8 +130,11 @@ def _per_row(value, B):
     return a if a.shape == (B,) and a.flags.c_contiguous else np.full(B, a)
 
 
-def _refusal(A, q, rcond_min, damping, bound, label):
+def refusal(A, q, rcond_min, damping, bound, label):
     """The error of a row the bound did not accept, or None: the SVD's σ_min/σ_max decides.
+
+    ``A`` (m, n) is the row's J at ``q``, ``bound`` its
+    :func:`~.kernels.generalised.row_factor`'s; ``rcond_min`` and ``damping`` (λ) its own.
 
     A non-finite J, a weight that is not positive definite (``bound`` −inf)
     and an undamped gram that is not numerically positive definite (``bound``

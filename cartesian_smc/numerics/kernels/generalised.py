@@ -19,11 +19,14 @@ the identity) and a damping λ ≥ 0 (:mod:`cartesian_smc.numerics.generalised`)
 * applying them: x = y + W⁻¹Jᵀ G_λ⁻¹ (b − J y), i.e. J^# b + N y of (G1)–(G2)
   in one pass (y = 0: J^# b; b = 0: N y).
 
-A row's numbers depend on that row alone; a single Jacobian is a batch of
-one.  Compiled once and cached on disk (``cache=True``).  Both matrices are
-symmetric positive definite, so Cholesky rather than :mod:`.lu`'s LU: half
-the work, and half the compile time (measured: 4.2 s against 8.6 s for the
-factor kernel with :func:`.lu.row_factor` at load 6.4).
+Each is a row function (:func:`row_factor`, :func:`accepted`, :func:`row_apply`)
+called by the batch kernels here and by the stage kernels of the laws
+(:func:`cartesian_smc.control.sliding_kernels.sliding_stage`).  A row's numbers
+depend on that row alone; a single Jacobian is a batch of one.  Compiled once
+and cached on disk (``cache=True``).  Both matrices are symmetric positive
+definite, so Cholesky rather than :mod:`.lu`'s LU: half the work, and half the
+compile time (measured: 4.2 s against 8.6 s for the factor kernel with
+:func:`.lu.row_factor` at load 6.4).
 """
 
 from __future__ import annotations
@@ -31,7 +34,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["MARGIN", "factor_generalised", "apply_generalised"]
+__all__ = [
+    "MARGIN", "accepted", "generalised_scratch", "row_factor", "row_apply",
+    "factor_generalised", "apply_generalised",
+]
 
 #: Relative margin on rcond_min² before the bound accepts a row: the rounding of G = J Jᵀ
 #: and of tr(G⁻¹) near the threshold (relative ≈ m cond(G) ε ≈ 1e-7 at rcond_min = 1e-4)
@@ -83,8 +89,133 @@ def _cholesky_solve(L, x):
 
 
 @njit(cache=True)
+def accepted(bound, rcond_min):
+    """Whether a row's rank bound L accepts it: L ≥ rcond_min² (1 + :data:`MARGIN`) (NaN: no)."""
+    return bound >= rcond_min * rcond_min * (1.0 + MARGIN)
+
+
+@njit(cache=True)
+def generalised_scratch(m, n):
+    """Scratch of :func:`row_factor`: two (m, m) grams, W's factor (n, n), an n- and an m-vector."""
+    return np.empty((m, m)), np.empty((m, m)), np.empty((n, n)), np.empty(n), np.empty(m)
+
+
+@njit(cache=True)
+def row_factor(A, W, weighted, damping, WJT, chol, scratch):
+    """One row's factors of (G1) into ``WJT`` (n, m) and ``chol`` (m, m); its rank bound.
+
+    Parameters
+    ----------
+    A : ndarray, shape (m, n)
+        The Jacobian J (m/rad; rad/rad on orientation rows).
+    W : ndarray, shape (n, n)
+        The weight (not read unless ``weighted``; else W = I).
+    weighted : bool
+    damping : float
+        λ (same unit as J), ≥ 0.
+    WJT, chol : ndarray, shape (n, m), (m, m)
+        Filled with W⁻¹Jᵀ and G_λ's lower Cholesky factor; NaN when J is not
+        finite or G_λ or W not positive definite.
+    scratch : tuple
+        :func:`generalised_scratch`'s.
+
+    Returns
+    -------
+    float
+        L of the module docstring for an undamped row; +inf for a damped one;
+        NaN when J is not finite or G_λ not numerically positive definite;
+        −inf when W is not.
+    """
+    m, n = A.shape
+    gram, check, WL, column, e = scratch
+    bound = np.nan
+    finite = True
+    for i in range(m):
+        for k in range(n):
+            if not np.isfinite(A[i, k]):
+                finite = False
+    if finite and weighted:  # W⁻¹Jᵀ, column by column
+        finite = _cholesky(W, WL)
+        if not finite:
+            bound = -np.inf
+        else:
+            for i in range(m):
+                for k in range(n):
+                    column[k] = A[i, k]
+                _cholesky_solve(WL, column)
+                for k in range(n):
+                    WJT[k, i] = column[k]
+    elif finite:
+        for k in range(n):
+            for i in range(m):
+                WJT[k, i] = A[i, k]
+    if finite:
+        lam2 = damping * damping
+        for i in range(m):  # G_λ = J W⁻¹Jᵀ + λ² I
+            for j in range(m):
+                s = 0.0
+                for k in range(n):
+                    s += A[i, k] * WJT[k, j]
+                gram[i, j] = s + lam2 if i == j else s
+        finite = _cholesky(gram, chol)
+        bound = np.inf if finite else np.nan
+    if finite and damping == 0.0:
+        G = chol
+        if weighted:  # G = J Jᵀ, factored apart
+            for i in range(m):
+                for j in range(m):
+                    s = 0.0
+                    for k in range(n):
+                        s += A[i, k] * A[j, k]
+                    gram[i, j] = s
+            G = check
+            if not _cholesky(gram, G):
+                bound = np.nan
+                G = None
+        if G is not None:
+            frobenius = 0.0
+            for i in range(m):
+                for j in range(m):
+                    frobenius += gram[i, j] * gram[i, j]
+            trace = 0.0  # tr(G⁻¹) = ‖L⁻¹‖_F², G = L Lᵀ
+            for i in range(m):
+                for j in range(m):
+                    e[j] = 0.0
+                e[i] = 1.0
+                _forward(G, e)
+                for j in range(i, m):
+                    trace += e[j] * e[j]
+            bound = 1.0 / (trace * np.sqrt(frobenius))
+    if not finite:
+        WJT[:] = np.nan
+        chol[:] = np.nan
+    return bound
+
+
+@njit(cache=True)
+def row_apply(WJT, chol, A, b, y, z, x):
+    """x = y + W⁻¹Jᵀ G_λ⁻¹ (b − J y) of one row into ``x`` (n,): J^# b + N y of (G1)–(G2).
+
+    ``WJT``, ``chol`` are :func:`row_factor`'s for ``A`` (m, n); b (m,), y (n,);
+    ``z`` (m,) is scratch.
+    """
+    m, n = A.shape
+    for i in range(m):
+        s = b[i]
+        for k in range(n):
+            s -= A[i, k] * y[k]
+        z[i] = s
+    _cholesky_solve(chol, z)
+    for k in range(n):
+        s = 0.0
+        for i in range(m):
+            s += WJT[k, i] * z[i]
+        x[k] = y[k] + s
+
+
+@njit(cache=True)
 def factor_generalised(J, W, weighted, damping, rcond_min):
-    """The factors of (G1) for every row, and each undamped row's rank bound.
+    """The factors of (G1) for every row (:func:`row_factor`), and each undamped row's rank bound.
 
     Parameters
     ----------
@@ -105,92 +236,29 @@ def factor_generalised(J, W, weighted, damping, rcond_min):
         W⁻¹Jᵀ (B, n, m) and G_λ's Cholesky factors (B, m, m), one after the
         other, each C-ordered.
     bound : ndarray, shape (B,)
-        L of the module docstring for an undamped row; +inf for a damped one;
-        NaN when J is not finite or G_λ not numerically positive definite;
-        −inf when W is not.
-    undecided : int
-        How many rows have ``bound`` < rcond_min² (1 + :data:`MARGIN`), or NaN.
+        :func:`row_factor`'s per row.
+    undecided : ndarray of int64
+        The rows the bound does not accept (:func:`accepted`), in order.
     """
     B, m, n = J.shape
     out = np.empty(B * (n * m + m * m))
     WJT = out[: B * n * m].reshape((B, n, m))
     chol = out[B * n * m :].reshape((B, m, m))
     bound = np.empty(B)
-    gram, check = np.empty((m, m)), np.empty((m, m))
-    WL, column, e = np.empty((n, n)), np.empty(n), np.empty(m)
-    undecided = 0
+    scratch = generalised_scratch(m, n)
+    undecided = np.empty(B, dtype=np.int64)
+    count = 0
     for r in range(B):
-        A = J[r]
-        finite = True
-        for i in range(m):
-            for k in range(n):
-                if not np.isfinite(A[i, k]):
-                    finite = False
-        if finite and weighted:  # W⁻¹Jᵀ, column by column
-            finite = _cholesky(W[r], WL)
-            if not finite:
-                bound[r] = -np.inf
-            else:
-                for i in range(m):
-                    for k in range(n):
-                        column[k] = A[i, k]
-                    _cholesky_solve(WL, column)
-                    for k in range(n):
-                        WJT[r, k, i] = column[k]
-        elif finite:
-            for k in range(n):
-                for i in range(m):
-                    WJT[r, k, i] = A[i, k]
-        else:
-            bound[r] = np.nan
-        if finite:
-            lam2 = damping[r] * damping[r]
-            for i in range(m):  # G_λ = J W⁻¹Jᵀ + λ² I
-                for j in range(m):
-                    s = 0.0
-                    for k in range(n):
-                        s += A[i, k] * WJT[r, k, j]
-                    gram[i, j] = s + lam2 if i == j else s
-            finite = _cholesky(gram, chol[r])
-            bound[r] = np.inf if finite else np.nan
-        if finite and damping[r] == 0.0:
-            G = chol[r]
-            if weighted:  # G = J Jᵀ, factored apart
-                for i in range(m):
-                    for j in range(m):
-                        s = 0.0
-                        for k in range(n):
-                            s += A[i, k] * A[j, k]
-                        gram[i, j] = s
-                G = check
-                if not _cholesky(gram, G):
-                    bound[r] = np.nan
-                    G = None
-            if G is not None:
-                frobenius = 0.0
-                for i in range(m):
-                    for j in range(m):
-                        frobenius += gram[i, j] * gram[i, j]
-                trace = 0.0  # tr(G⁻¹) = ‖L⁻¹‖_F², G = L Lᵀ
-                for i in range(m):
-                    for j in range(m):
-                        e[j] = 0.0
-                    e[i] = 1.0
-                    _forward(G, e)
-                    for j in range(i, m):
-                        trace += e[j] * e[j]
-                bound[r] = 1.0 / (trace * np.sqrt(frobenius))
-        if not finite:
-            WJT[r] = np.nan
-            chol[r] = np.nan
-        if not bound[r] >= rcond_min[r] * rcond_min[r] * (1.0 + MARGIN):
-            undecided += 1
-    return out, bound, undecided
+        bound[r] = row_factor(J[r], W[r], weighted, damping[r], WJT[r], chol[r], scratch)
+        if not accepted(bound[r], rcond_min[r]):
+            undecided[count] = r
+            count += 1
+    return out, bound, undecided[:count]
 
 
 @njit(cache=True)
 def apply_generalised(factors, J, ok, b, y):
-    """x = y + W⁻¹Jᵀ G_λ⁻¹ (b − J y) of every row: J^# b + N y of (G1)–(G2); NaN where not ``ok``.
+    """x = y + W⁻¹Jᵀ G_λ⁻¹ (b − J y) of every row (:func:`row_apply`); NaN where not ``ok``.
 
     Parameters
     ----------
@@ -217,15 +285,5 @@ def apply_generalised(factors, J, ok, b, y):
         if not ok[r]:
             out[r] = np.nan
             continue
-        for i in range(m):
-            s = b[r, i]
-            for k in range(n):
-                s -= J[r, i, k] * y[r, k]
-            z[i] = s
-        _cholesky_solve(chol[r], z)
-        for k in range(n):
-            s = 0.0
-            for i in range(m):
-                s += WJT[r, k, i] * z[i]
-            out[r, k] = y[r, k] + s
+        row_apply(WJT[r], chol[r], J[r], b[r], y[r], z, out[r])
     return out
