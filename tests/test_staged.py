@@ -5,12 +5,17 @@ states in one compiled call per stage; the Python loop (``rk4_step`` over
 ``loop``) computes the same equations with NumPy between Pinocchio calls.
 Their rows differ only in the last bits (ẋ = J q̇ summed in another order,
 the last stage's time (k + 1) h for t + h), so the runs agree to rounding.
+Redundant arms and damped inverses take (N3) in the stages, with the
+generalised inverse's row functions; the rows whose rank bound does not
+decide are decided by the SVD between the kernel and ABA.
 """
 
 import numpy as np
 import pinocchio as pin
 import pytest
 
+from cartesian_smc.control import SlidingModeCartesian, sliding
+from cartesian_smc.control.gain_rules import default_gains
 from cartesian_smc.control.sliding import _SlidingLaw
 from cartesian_smc.errors import (
     OrientationSingularityError,
@@ -18,14 +23,29 @@ from cartesian_smc.errors import (
     SingularJacobianError,
 )
 from cartesian_smc.io.result import Result
+from cartesian_smc.model import load_robot
+from cartesian_smc.numerics.kernels.generalised import factor_generalised
 from cartesian_smc.sim.rollouts import Run, simulate_batch
 from cartesian_smc.sim.steppers import ideal, law_of
 from cartesian_smc.study import Scenario, build, run
+from cartesian_smc.trajectory.orientation import ConstantOrientation
+from cartesian_smc.trajectory.paths import SetPoint
+from cartesian_smc.trajectory.pose import PoseTrajectory
 
 #: Largest difference accepted between the staged and the Python loop's runs, relative to
 #: each field's largest magnitude (at least 1).  Measured 8.7e-15 (u of ur5's Case 2 at 95 %
-#: error over these 0.5 s runs), 2.2e-15 on the paper's arm.
+#: error over these 0.5 s runs), 2.2e-15 on the paper's arm; with λ = 0.01 (damped
+#: inverse) 3.3e-14 on ur5, 2.2e-15 on the paper's arm.
 AGREEMENT = 1e-13
+#: The same for the redundant arms, (N3) through Ĵ^# and N: measured 2.7e-13 (u of xarm7's
+#: Case 2 at 95 % error), 5.9e-14 on panda (the TBG at 95 %).  The order of ẋ = J q̇'s sum
+#: makes it: the Python loop summing ẋ in the kernel's order measured 1.3e-14 on xarm7.
+REDUNDANT_AGREEMENT = 1e-12
+#: The same near the singular configuration of :func:`near_singular` (σ_min/σ_max 1e-4 to
+#: 4e-4, where Ĵ^# amplifies rounding 1e2 times more than on panda's runs): measured 4.8e-10
+#: (u of the row that stops at 23 ms; 8.9e-16 with ẋ summed in the kernel's order) and
+#: 1.5e-10 (u of the row at 3.7e-4).
+NEAR_SINGULAR_AGREEMENT = 5e-9
 
 
 @pytest.fixture
@@ -38,45 +58,53 @@ def python_loop(monkeypatch):
     return use_python_loop
 
 
-def _agree(a, b):
+def _agree(a, b, within=AGREEMENT):
     for field in ("q", "v", "z", "x", "xdot", "u"):
         x, y = np.asarray(getattr(a, field)), np.asarray(getattr(b, field))
         assert x.shape == y.shape, field
-        scale = max(1.0, float(np.abs(x).max()))
-        assert np.abs(x - y).max() <= AGREEMENT * scale, field
+        scale = max(1.0, float(np.abs(x).max(initial=0.0)))
+        assert np.abs(x - y).max(initial=0.0) <= within * scale, field
 
 
-def _scenarios(robot):
+def _scenarios(robot, gains=None):
     return [
-        Scenario(controller, robot=robot, duration=0.5, dynamic_error=e, kinematic_error=e)
+        Scenario(controller, robot=robot, duration=0.5, dynamic_error=e, kinematic_error=e,
+                 gains=gains or {})
         for controller in ("case2", "tbg")
         for e in (0.0, 0.95)
     ]
 
 
-@pytest.mark.parametrize("robot", ["paper", "ur5"])
-def test_the_staged_runs_are_the_python_loops_runs(robot, python_loop):
-    """Case 2 and the TBG, exact and 95 % wrong models: the paper's arm and ur5's 6-D pose."""
-    scenarios = _scenarios(robot)
+@pytest.mark.parametrize("robot, gains, within", [
+    ("paper", None, AGREEMENT), ("ur5", None, AGREEMENT), ("panda", None, REDUNDANT_AGREEMENT),
+    ("xarm7", None, REDUNDANT_AGREEMENT), ("ur5", {"dls": 0.01}, AGREEMENT),
+])
+def test_the_staged_runs_are_the_python_loops_runs(robot, gains, within, python_loop):
+    """Case 2 and the TBG, exact and 95 % wrong models: the paper's arm, ur5's 6-D pose, and
+    (N3) on panda's and xarm7's (7 joints, 6-D pose) and ur5's damped inverse."""
+    scenarios = _scenarios(robot, gains)
     plant, controller, _ = build(scenarios[0])
     assert law_of([controller]).stages([plant]) is not None  # the compiled stages are tested
     staged = [run(s) for s in scenarios]
     python_loop()
     assert law_of([controller]).stages([plant]) is None
     for a, s in zip(staged, scenarios, strict=True):
-        _agree(a, run(s))
+        assert a.status == "complete"
+        _agree(a, run(s), within)
 
 
-def test_a_staged_step_is_the_python_step_for_a_batch_with_its_own_errors(python_loop):
+@pytest.mark.parametrize("robot", ["ur5", "panda"])
+def test_a_staged_step_is_the_python_step_for_a_batch_with_its_own_errors(robot, python_loop):
     """One step of 8 rows whose estimates differ: the state after it and (x, ẋ, u) at its start."""
-    base = Scenario("case2", robot="ur5")
+    base = Scenario("case2", robot=robot)
     errors = np.linspace(0, 0.9, 8)
     batch = [build(base.replace(dynamic_error=e, kinematic_error=e)) for e in errors]
     plants, controllers = [b[0] for b in batch], [b[1] for b in batch]
+    n, m = plants[0].n, plants[0].m
     rng = np.random.default_rng(3)
-    q = np.array([b.q0 for b in batch]) + 0.05 * rng.standard_normal((8, 6))
-    v = 0.3 * rng.standard_normal((8, 6))
-    Z = 0.01 * rng.standard_normal((8, 12))
+    q = np.array([b.q0 for b in batch]) + 0.05 * rng.standard_normal((8, n))
+    v = 0.3 * rng.standard_normal((8, n))
+    Z = 0.01 * rng.standard_normal((8, 2 * m))
     S = np.concatenate((q, v, Z), axis=1)
     step = ideal(1e-3)(plants, controllers, {})[0]
     staged_next, staged_out = step(7, 7e-3, S)
@@ -147,3 +175,69 @@ def test_a_plant_beyond_the_largest_rotation_stops_as_in_the_python_loop(python_
     python = _outcomes(runs)
     assert str(python[1]) == str(stopped)
     _agree(python[0], outcomes[0])
+
+
+@pytest.fixture(scope="module")
+def near_singular():
+    """Panda holding a pose near a singular Ĵ (shoulder and wrist axes nearly aligned), and
+    the direction q moves in to leave it: Ĵ's σ_min/σ_max is 1.7e-7 at q_s, about 1.1e-3 t
+    at q_s + t d (measured: 9.5e-5 at t = 0.085, 1.06e-4 at 0.095, 3.7e-4 at 0.3)."""
+    panda = load_robot("panda")
+    q_s = np.array([0.0006, -0.906, 0.0004, -0.467, 0.0, 2.0735, 0.7947])
+    placement = panda.placement(q_s)
+    robot = panda.with_reference(placement.rotation)
+    hold = PoseTrajectory(SetPoint(placement.translation), ConstantOrientation(placement.rotation))
+    d = np.linalg.svd(robot.jacobian(q_s))[2][-1]
+    K_d = default_gains("case2", robot, q_s)["K_d"]
+    law = SlidingModeCartesian(robot, hold, K_d, 30.0, 1.0, 20.0, redundancy={"posture": q_s})
+    return robot, law, hold, q_s, d
+
+
+def test_rows_the_rank_bound_leaves_to_the_svd_are_decided_as_in_the_python_loop(
+    near_singular, python_loop, monkeypatch
+):
+    """Starts where σ_min/σ_max is 9.5e-5 (the SVD refuses at t = 0), 1.06e-4 (the bound does
+    not decide, the SVD accepts until the posture q_s pulls Ĵ below rcond_min at 23 ms) and
+    3.7e-4 (the bound accepts): the staged loop stops and steps them as the Python loop, and
+    each row of the batch as alone."""
+    robot, law, hold, q_s, d = near_singular
+    starts = [q_s + t * d for t in (0.085, 0.095, 0.3)]
+    J = np.array([robot.jacobian(q) for q in starts])
+    ones = np.ones(3)
+    _, bound, undecided = factor_generalised(J, J, False, 0 * ones, robot.rcond_min * ones)
+    assert undecided.tolist() == [0, 1]  # the bound leaves the first two to the SVD
+    sigma = np.linalg.svd(J, compute_uv=False)
+    assert (sigma[:, -1] / sigma[:, 0] >= robot.rcond_min).tolist() == [False, True, True]
+    runs = [Run(robot, law, hold, q, np.zeros(7), {}) for q in starts]
+    assert law_of([law]).stages([robot]) is not None
+    decisions = []  # (q, refused) of the rows the stages' kernel left to the SVD
+
+    def counted(*args):
+        error = refusal(*args)
+        decisions.append((args[1].tolist(), error is not None))
+        return error
+
+    refusal = sliding.rank_refusal
+    monkeypatch.setattr(sliding, "rank_refusal", counted)
+    staged = _outcomes(runs)
+    assert (starts[0].tolist(), True) in decisions and (starts[1].tolist(), False) in decisions
+    assert sum(not refused for _, refused in decisions) > 10  # stages the SVD accepted
+    for outcome, t_stop in zip(staged, (0.0, 0.023), strict=False):
+        assert isinstance(outcome, SimulationError) and outcome.t == pytest.approx(t_stop)
+        assert isinstance(outcome.__cause__, SingularJacobianError) and "Ĵ" in str(outcome)
+    assert staged[2].status == "complete"
+    for r, outcome in zip(runs, staged, strict=True):  # the batch's rows are the runs alone
+        (alone,) = _outcomes([r])
+        assert type(alone) is type(outcome)
+        if isinstance(alone, SimulationError):
+            assert str(alone) == str(outcome) and alone.t == outcome.t
+            alone, outcome = alone.result, outcome.result
+        np.testing.assert_array_equal(alone.u, outcome.u)
+        np.testing.assert_array_equal(alone.q, outcome.q)
+    python_loop()
+    for a, b in zip(staged, _outcomes(runs), strict=True):
+        assert type(a) is type(b)
+        if isinstance(a, SimulationError):
+            assert str(a) == str(b) and a.t == b.t
+            a, b = a.result, b.result
+        _agree(a, b, NEAR_SINGULAR_AGREEMENT)

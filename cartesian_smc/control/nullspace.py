@@ -51,6 +51,7 @@ from ..numerics.batching import ExactRepr, stack
 from ..numerics.generalised import GeneralisedInverse
 from ..numerics.linalg import RowFactors
 from .gains import positive_scalar
+from .nullspace_kernels import posture_velocities
 
 __all__ = ["Redundancy", "NullSpaceRows", "redundancy_for", "reference_velocity",
            "reference_acceleration"]
@@ -161,6 +162,10 @@ class NullSpaceRows:
         self._centre = stack(redundancies, "centre")
         self._robots = robots
         self._on_group = robots[0].nq != robots[0].n
+        rows = [np.atleast_2d(a) for a in (self._posture, self._limit, self._centre)]
+        #: (q_p, ℓ = k_lim / h², c) (B, n) and K_n / D_n (B,) of the rows, the arguments of
+        #: :func:`~.nullspace_kernels.posture_velocities`
+        self.rows = (*rows, np.reshape(stack(redundancies, "rate"), -1))
 
     @classmethod
     def of(cls, controllers, robots):
@@ -190,8 +195,11 @@ class NullSpaceRows:
         return offset + self._limit * (angles - self._centre)  # (N1)
 
     def velocity(self, Q):
-        """q̇₀ of (N3), rad/s."""
-        return -self._rate * self.error(Q)
+        """q̇₀ of (N3), rad/s: compiled (:mod:`.nullspace_kernels`) unless q lives on a group."""
+        if self._on_group:
+            return -self._rate * self.error(Q)
+        Q = np.ascontiguousarray(Q, dtype=float)
+        return posture_velocities(Q.reshape(-1, Q.shape[-1]), *self.rows).reshape(Q.shape)
 
     def velocity_dot(self, V):
         """q̈₀ of (N4), rad/s²: −(K_n/D_n) ė of (N2)."""

@@ -27,7 +27,8 @@ applied to the kernel's S_e (and such rows take the Python loop).
 
 A redundant arm (m < n), or a damped inverse, takes Ĵ^# Ẋ_r2 + N q̇₀ for
 Ĵ⁻¹ Ẋ_r2 ((N3) of :mod:`.nullspace`, unweighted: the law knows no inertia)
-from the kernel's Ẋ_r2 and Ĵ; Theorem 2 does not cover it.
+from the kernel's Ẋ_r2 and Ĵ, with the same row functions in the stages;
+Theorem 2 does not cover it.
 """
 
 from __future__ import annotations
@@ -38,14 +39,18 @@ from ..errors import OrientationSingularityError
 from ..model.tasks import TaskRows
 from ..model.tasks.rotation import MAX_ROTATION_ANGLE
 from ..numerics.batching import ExactRepr, shared, stack
+from ..numerics.generalised import refusal as rank_refusal
+from ..numerics.kernels.stages import carve
 from ..numerics.linalg import refusal
 from .base import Controller
 from .gain_space import Gain
 from .gains import check_schedule, damping_gain, diagonal_gain, positive_scalar
 from .nullspace import NullSpaceRows, redundancy_for, reference_velocity
 from .sliding_kernels import (
+    DONE,
     ORIENTATION,
     PLANT_ORIENTATION,
+    UNDECIDED,
     damping_rows,
     sliding_law,
     sliding_stage,
@@ -201,9 +206,12 @@ class _SlidingLaw:
         """The compiled RK4 stages of these rows on their true robots, or None.
 
         None (the rows then take the Python loop of
-        :func:`~cartesian_smc.sim.steppers.loop`) for a redundant or damped
-        inverse, a sign of one's own, joints with two coordinates (nq ≠ nv),
-        or estimates or plants whose tasks are not of one kind and chain structure.
+        :func:`~cartesian_smc.sim.steppers.loop`) for a sign of one's own,
+        joints with two coordinates (nq ≠ nv), or estimates or plants whose
+        tasks are not of one kind and chain structure.  A redundant or damped
+        inverse ((N3)) is in the stages; the rows whose rank bound does not
+        accept Ĵ are decided by the SVD, as :class:`GeneralisedInverse`'s,
+        between the stage's kernel and ABA.
 
         Parameters
         ----------
@@ -218,7 +226,7 @@ class _SlidingLaw:
             info)`` the ``{row: exception}`` of the rows it refused.
         """
         plant_tasks = TaskRows([p.task for p in plants])
-        if (self._null is not None or self._custom or plants[0].nq != plants[0].n
+        if (self._custom or plants[0].nq != plants[0].n
                 or len(self._groups) != 1 or len(plant_tasks.groups) != 1):
             return None
         return _sliding_stages(self, plant_tasks, plant_tasks.same_structure(self._tasks))
@@ -228,21 +236,62 @@ def _sliding_stages(law, plant_tasks, shared_scratch):
     """:func:`~.sliding_kernels.sliding_stage` of a law's rows on their plants (:meth:`stages`).
 
     A closure with its arguments bound: a batch of one's stage pays for every
-    attribute looked up.
+    attribute looked up.  With a redundant or damped inverse, the rows the
+    kernel left UNDECIDED are decided by :func:`_decide` before ABA.
     """
+    B, m, n = len(law._gains), law._m, law._n
+    null = law._null
+    if null is None:  # the square law: (N3)'s arrays are not read
+        rows, J_out = (np.zeros((1, n)),) * 3 + (np.zeros(1), np.zeros(1)), np.zeros((1, m, n))
+    else:
+        rows = (*null.rows, np.ascontiguousarray(np.broadcast_to(null.dls, (B,)), dtype=float))
+        J_out = np.zeros((B, m, n))
+    limits = np.broadcast_to(law._rcond_min, (B,))
     at, last = law._at, (law._gains, law._minus_K_d, law._full, *plant_tasks.groups[0][1],
-                         *law._groups[0][3], shared_scratch)
+                         *law._groups[0][3], shared_scratch, null is None,
+                         null is not None and null.redundant, rows, J_out)
+    refused = {}  # the rows the SVD refused at the last stage
 
     def stages(stage, t, h, S, work, out):
         x_d, xdot_d, alpha = at(t)
-        return sliding_stage(stage, t, h, S, work, out, x_d, xdot_d, alpha, *last)
+        failed = sliding_stage(stage, t, h, S, work, out, x_d, xdot_d, alpha, *last)
+        if failed and null is not None:
+            failed = _decide(stage, S, work, out, J_out, limits, rows[4], refused)
+        return failed
 
     def failures(Q, info):
         """``{row: exception}`` of the rows the last stage refused, at its Q."""
-        return law._failures(Q, None, info)
+        if not refused:
+            return law._failures(Q, None, info)
+        others = info.copy()
+        others[list(refused), 0] = DONE
+        return {**law._failures(Q, None, others), **refused}
 
     stages.failures = failures
     return stages
+
+
+def _decide(stage, S, work, out, J, limits, dls, refused):
+    """The SVD's decision (:func:`rank_refusal`) on a stage's UNDECIDED rows; how many failed.
+
+    An accepted row becomes DONE (its u is the kernel's); a refused one goes
+    into ``refused`` (emptied first) and its u, in ``work`` and at stage 0 in
+    ``out``, becomes NaN before ABA.  ``J`` (B, m, n) holds the rows' Ĵ,
+    ``limits`` and ``dls`` (B,) their rcond_min and λ.
+    """
+    refused.clear()
+    B, n = S.shape[0], J.shape[2]
+    _, Q, _, U, _, info = carve(work, B, S.shape[1], n)
+    for b in np.flatnonzero(info[:, 0] == UNDECIDED).tolist():
+        error = rank_refusal(J[b], Q[b], float(limits[b]), float(dls[b]), info[b, 1], "Ĵ")
+        if error is None:
+            info[b, 0] = DONE
+            continue
+        refused[b] = error
+        U[b] = np.nan
+        if stage == 0:
+            out[b, -n:] = np.nan
+    return int(np.count_nonzero(info[:, 0]))
 
 
 def _damping_rows(controllers):

@@ -13,7 +13,13 @@ once and called by
 
 so that the law the benchmark times is the law every run uses.  Ĵ is the
 estimate's task kernel (:mod:`cartesian_smc.numerics.kernels.tasks`), the
-solve the checked LU of :mod:`cartesian_smc.numerics.kernels.lu`.  At
+solve the checked LU of :mod:`cartesian_smc.numerics.kernels.lu`.  A
+redundant arm's (N3) q̇_r = Ĵ^# Ẋ_r2 + N q̇₀, or a damped Ĵ^# Ẋ_r2, is
+:func:`_row_reference` in a stage, with the row functions of
+:mod:`cartesian_smc.numerics.kernels.generalised` and
+:mod:`.nullspace_kernels` that :func:`~.nullspace.reference_velocity` runs
+on :func:`sliding_law`'s Ẋ_r2 and Ĵ; a row whose rank bound does not decide
+is left UNDECIDED for the SVD.  At
 t = t₀ = 0, S_e = 0 exactly (z(0) holds S_x(t₀), so sgn(S_e(t₀)) = 0 does
 not hang on the last bit of S_x).
 """
@@ -25,13 +31,16 @@ import math
 import numpy as np
 from numba import njit
 
+from ..numerics.kernels.generalised import accepted, generalised_scratch, row_apply
+from ..numerics.kernels.generalised import row_factor as generalised_factor
 from ..numerics.kernels.lu import row_factor, row_solve
 from ..numerics.kernels.stages import carve, stage_state
 from ..numerics.kernels.tasks import row_task, scratch, unpack
+from .nullspace_kernels import row_posture_velocity
 
 __all__ = [
     "surfaces", "sliding_law", "damping_rows", "sliding_stage", "DONE", "SINGULAR",
-    "ORIENTATION", "PLANT_ORIENTATION",
+    "ORIENTATION", "PLANT_ORIENTATION", "UNDECIDED",
 ]
 
 #: A row's status in the kernels' ``info[:, 0]``: computed (Ĵ's rcond beside it).
@@ -42,6 +51,9 @@ SINGULAR = 1.0
 ORIENTATION = 2.0
 #: A row's status: the plant's orientation refused at a stage (the rotation angle beside it).
 PLANT_ORIENTATION = 3.0
+#: A row's status: a generalised inverse's rank bound did not accept Ĵ (the bound beside
+#: it): the SVD decides (:func:`~cartesian_smc.numerics.generalised.refusal`).
+UNDECIDED = 4.0
 
 
 @njit(cache=True, inline="always")
@@ -122,6 +134,38 @@ def _row_law(b, t, q, x, xdot, z, x_d, xdot_d, alpha, g, square, layout, work, l
         info[0] = SINGULAR
         return
     row_solve(LU, piv, X_r, v_r)  # (12), (14): q̇_r = Ĵ⁻¹ Ẋ_r2
+
+
+@njit(cache=True)
+def _reference_scratch(n, m):
+    """Scratch of :func:`_row_reference`: W⁻¹Ĵᵀ (n, m), G_λ's factor (m, m), q̇₀ (n,), (m,)."""
+    return np.empty((n, m)), np.empty((m, m)), np.empty(n), np.empty(m), generalised_scratch(m, n)
+
+
+@njit(cache=True)
+def _row_reference(b, q, J, X_r, rcond_min, redundant, null, general, v_r, info, J_out):
+    """Row b's q̇_r of (N3), Ĵ^# Ẋ_r2 + N q̇₀ (``redundant``), else the damped Ĵ^# Ẋ_r2.
+
+    Ĵ^# and N are (G1)–(G2) with W = I and the row's λ, by the row functions
+    of :mod:`cartesian_smc.numerics.kernels.generalised` (those of
+    :class:`~cartesian_smc.numerics.generalised.GeneralisedInverse`), q̇₀ is
+    :func:`~.nullspace_kernels.row_posture_velocity`'s.  ``null`` is the rows'
+    (q_p, ℓ, c (B, n), K_n / D_n, λ (B,)), ``general`` :func:`_reference_scratch`'s.
+    A row whose rank bound is not accepted gets (UNDECIDED, bound) in ``info``
+    (2,) and its Ĵ in ``J_out`` (m, n), for the SVD to decide; its v_r (n,) is
+    the one it has if accepted (NaN where the factors are).
+    """
+    posture, limit, centre, rate, dls = null
+    WJT, chol, y, z, work = general
+    if redundant:
+        row_posture_velocity(q, posture[b], limit[b], centre[b], rate[b], y)  # q̇₀ of (N3)
+    else:
+        y[:] = 0.0
+    bound = generalised_factor(J, J, False, dls[b], WJT, chol, work)  # (G1), W = I
+    if not accepted(bound, rcond_min):
+        info[0], info[1] = UNDECIDED, bound
+        J_out[:] = J
+    row_apply(WJT, chol, J, X_r, y, z, v_r)  # (N3): q̇_r = Ĵ^# Ẋ_r2 + N q̇₀
 
 
 @njit(cache=True, inline="always")
@@ -212,8 +256,9 @@ def sliding_law(t, Q, V, X, Xdot, Z, x_d, xdot_d, alpha, gains, minus_K_d, full,
 
 @njit(cache=True)
 def sliding_stage(stage, t, h, S, work, out, x_d, xdot_d, alpha, gains, minus_K_d, full,
-                  plant_ints, plant_floats, ints, floats, shared_scratch):
-    """One RK4 stage of B closed loops under Case 2's law, square Ĵ (module docstring).
+                  plant_ints, plant_floats, ints, floats, shared_scratch, square, redundant, null,
+                  J_out):
+    """One RK4 stage of B closed loops under Case 2's law (module docstring).
 
     Parameters
     ----------
@@ -235,12 +280,23 @@ def sliding_stage(stage, t, h, S, work, out, x_d, xdot_d, alpha, gains, minus_K_
         The plants' task arrays: the true robots measured.
     shared_scratch : bool
         The plants' and the estimates' chains have one structure (one scratch serves both).
+    square : bool
+        q̇_r = Ĵ⁻¹ Ẋ_r2 by the checked LU; else by :func:`_row_reference`.
+    redundant : bool
+        (N3) with its posture q̇₀ (m < n), else the damped Ĵ^# Ẋ_r2 (not read if ``square``).
+    null : tuple
+        The rows' (q_p, ℓ, c (B, n), K_n / D_n, λ (B,)) of :func:`_row_reference`
+        (not read if ``square``).
+    J_out : ndarray, shape (B, m, n)
+        Ĵ of the rows left UNDECIDED (not written if ``square``).
 
     Returns
     -------
     int
-        How many rows failed (their u is NaN; their info says why:
-        PLANT_ORIENTATION and the angle where the plant's orientation was refused).
+        How many rows failed or are UNDECIDED (their info says why:
+        PLANT_ORIENTATION and the angle where the plant's orientation was
+        refused); the failed rows' u is NaN, the UNDECIDED rows' the one
+        they have if the SVD accepts Ĵ.
     """
     B, width = S.shape
     n, m = minus_K_d.shape[1], x_d.shape[1]
@@ -248,7 +304,7 @@ def sliding_stage(stage, t, h, S, work, out, x_d, xdot_d, alpha, gains, minus_K_
     plant, layout = unpack(plant_ints, plant_floats, B), unpack(ints, floats, B)
     work_p = scratch(plant[4].shape[1], n)
     work_e = work_p if shared_scratch else scratch(layout[4].shape[1], n)
-    lu = _lu_scratch(n, m)
+    lu, general = _lu_scratch(n, m), _reference_scratch(n, m)
     y, x, xdot, u = np.empty(width), np.empty(m), np.empty(m), np.empty(n)
     J_p, J_e, zdot = np.empty((m, n)), np.empty((m, n)), np.empty(2 * m)
     S_e, X_r, v_r = np.empty(m), np.empty(m), np.empty(n)
@@ -264,8 +320,11 @@ def sliding_stage(stage, t, h, S, work, out, x_d, xdot_d, alpha, gains, minus_K_
             xdot[i] = s
         r = b if x_d.shape[0] > 1 else 0
         a = b if alpha.shape[0] > 1 else 0
-        _row_law(b, t, q, x, xdot, z, x_d[r], xdot_d[r], alpha[a], gains[b], True, layout,
+        _row_law(b, t, q, x, xdot, z, x_d[r], xdot_d[r], alpha[a], gains[b], square, layout,
                  work_e, lu, zdot, S_e, X_r, v_r, J_e, info[b])
+        if not square and info[b, 0] == DONE:  # (N3), or the damped inverse
+            _row_reference(b, q, J_e, X_r, gains[b, m + 2], redundant, null, general, v_r,
+                           info[b], J_out[b])
         _row_damping(minus_K_d[b], full, v, v_r, u)
         if not angle <= plant[5]:  # the plant's refusal is the row's (its x is NaN)
             info[b, 0], info[b, 1] = PLANT_ORIENTATION, angle
