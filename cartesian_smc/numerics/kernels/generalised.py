@@ -11,7 +11,7 @@ the identity) and a damping λ ≥ 0 (:mod:`cartesian_smc.numerics.generalised`)
       L = 1 / (tr(G⁻¹) ‖G‖_F) ≤ μ_min / μ_max = (σ_min / σ_max)²,
 
   within a factor m^{3/2} of it (tr(G⁻¹) ≤ m/μ_min, ‖G‖_F ≤ √m μ_max).
-  tr(G⁻¹) = ‖L⁻¹‖_F² with G = L Lᵀ: m forward substitutions (G = G_λ when
+  tr(G⁻¹) = ‖L⁻¹‖_F² with G = L Lᵀ: L⁻¹ by forward substitution (G = G_λ when
   W = I and λ = 0, else factored apart).
   A row with L ≥ rcond_min² (with a margin for rounding) is accepted: its
   σ_min/σ_max reaches rcond_min.  The others are decided by the caller from an
@@ -75,6 +75,27 @@ def _forward(L, x):
         for k in range(i):
             s -= L[i, k] * x[k]
         x[i] = s / L[i, i]
+
+
+@njit(cache=True)
+def _inverse_trace(L, e):
+    """tr((L Lᵀ)⁻¹) = ‖L⁻¹‖_F² for a lower triangular L (m, m); ``e`` (m,) is scratch.
+
+    Column i of L⁻¹ by forward substitution from its row i (the rows above are
+    0): the numbers of :func:`_forward` on the unit vector, without its zeros.
+    """
+    m = L.shape[0]
+    trace = 0.0
+    for i in range(m):
+        e[i] = 1.0 / L[i, i]
+        for j in range(i + 1, m):
+            s = 0.0
+            for k in range(i, j):
+                s -= L[j, k] * e[k]
+            e[j] = s / L[j, j]
+        for j in range(i, m):
+            trace += e[j] * e[j]
+    return trace
 
 
 @njit(cache=True)
@@ -177,15 +198,7 @@ def row_factor(A, W, weighted, damping, WJT, chol, scratch):
             for i in range(m):
                 for j in range(m):
                     frobenius += gram[i, j] * gram[i, j]
-            trace = 0.0  # tr(G⁻¹) = ‖L⁻¹‖_F², G = L Lᵀ
-            for i in range(m):
-                for j in range(m):
-                    e[j] = 0.0
-                e[i] = 1.0
-                _forward(G, e)
-                for j in range(i, m):
-                    trace += e[j] * e[j]
-            bound = 1.0 / (trace * np.sqrt(frobenius))
+            bound = 1.0 / (_inverse_trace(G, e) * np.sqrt(frobenius))
     if not finite:
         WJT[:] = np.nan
         chol[:] = np.nan
