@@ -244,7 +244,8 @@ def _sliding_stages(law, plant_tasks, shared_scratch):
     if null is None:  # the square law: (N3)'s arrays are not read
         rows, J_out = (np.zeros((1, n)),) * 3 + (np.zeros(1), np.zeros(1)), np.zeros((1, m, n))
     else:
-        rows = (*null.rows, np.ascontiguousarray(np.broadcast_to(null.dls, (B,)), dtype=float))
+        # λ per row, writable (a read-only array would compile a second sliding_stage)
+        rows = (*null.rows, np.array(np.broadcast_to(null.dls, (B,)), dtype=float))
         J_out = np.zeros((B, m, n))
     limits = np.broadcast_to(law._rcond_min, (B,))
     at, last = law._at, (law._gains, law._minus_K_d, law._full, *plant_tasks.groups[0][1],
