@@ -142,7 +142,7 @@ def _reference_scratch(n, m):
     return np.empty((n, m)), np.empty((m, m)), np.empty(n), np.empty(m), generalised_scratch(m, n)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _row_reference(b, q, J, X_r, rcond_min, redundant, null, general, v_r, info, J_out):
     """Row b's q̇_r of (N3), Ĵ^# Ẋ_r2 + N q̇₀ (``redundant``), else the damped Ĵ^# Ẋ_r2.
 
