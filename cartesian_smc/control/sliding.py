@@ -52,9 +52,11 @@ from .sliding_kernels import (
     PLANT_ORIENTATION,
     UNDECIDED,
     damping_rows,
+    null_rows,
     sliding_law,
     sliding_stage,
     surfaces,
+    undecided_jacobians,
 )
 from .tbg import ConstantGain, TimeBaseGenerator
 
@@ -241,23 +243,22 @@ def _sliding_stages(law, plant_tasks, shared_scratch):
     """
     B, m, n = len(law._gains), law._m, law._n
     null = law._null
-    if null is None:  # the square law: (N3)'s arrays are not read
-        rows, J_out = (np.zeros((1, n)),) * 3 + (np.zeros(1), np.zeros(1)), np.zeros((1, m, n))
+    if null is None:  # the exact inverse: no (N3) array
+        rows, dls = np.zeros((1, 0)), None
     else:
-        # λ per row, writable (a read-only array would compile a second sliding_stage)
-        rows = (*null.rows, np.array(np.broadcast_to(null.dls, (B,)), dtype=float))
-        J_out = np.zeros((B, m, n))
+        dls = np.broadcast_to(null.dls, (B,))
+        rows = null_rows(*null.rows, dls, m)
     limits = np.broadcast_to(law._rcond_min, (B,))
     at, last = law._at, (law._gains, law._minus_K_d, law._full, *plant_tasks.groups[0][1],
-                         *law._groups[0][3], shared_scratch, null is None,
-                         null is not None and null.redundant, rows, J_out)
+                         *law._groups[0][3], shared_scratch, rows)
     refused = {}  # the rows the SVD refused at the last stage
 
     def stages(stage, t, h, S, work, out):
         x_d, xdot_d, alpha = at(t)
         failed = sliding_stage(stage, t, h, S, work, out, x_d, xdot_d, alpha, *last)
         if failed and null is not None:
-            failed = _decide(stage, S, work, out, J_out, limits, rows[4], refused)
+            failed = _decide(stage, S, work, out, undecided_jacobians(rows, m, n), limits, dls,
+                             refused)
         return failed
 
     def failures(Q, info):

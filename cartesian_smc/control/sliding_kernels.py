@@ -40,7 +40,7 @@ from .nullspace_kernels import row_posture_velocity
 
 __all__ = [
     "surfaces", "sliding_law", "damping_rows", "sliding_stage", "DONE", "SINGULAR",
-    "ORIENTATION", "PLANT_ORIENTATION", "UNDECIDED",
+    "ORIENTATION", "PLANT_ORIENTATION", "UNDECIDED", "null_rows", "undecided_jacobians",
 ]
 
 #: A row's status in the kernels' ``info[:, 0]``: computed (Ĵ's rcond beside it).
@@ -138,33 +138,60 @@ def _row_law(b, t, q, x, xdot, z, x_d, xdot_d, alpha, g, square, layout, work, l
 
 @njit(cache=True)
 def _reference_scratch(n, m):
-    """Scratch of :func:`_row_reference`: W⁻¹Ĵᵀ (n, m), G_λ's factor (m, m), q̇₀ (n,), (m,)."""
-    return np.empty((n, m)), np.empty((m, m)), np.empty(n), np.empty(m), generalised_scratch(m, n)
+    """Scratch of :func:`_row_reference`: W⁻¹Ĵᵀ (n, m), G_λ's factor (m, m), q̇₀ (n,), (m,)
+    (views of one allocation) and :func:`generalised_scratch`'s."""
+    e0 = n * m
+    e1 = e0 + m * m
+    e2 = e1 + n
+    buffer = np.empty(e2 + m)
+    return (buffer[:e0].reshape((n, m)), buffer[e0:e1].reshape((m, m)), buffer[e1:e2],
+            buffer[e2:], generalised_scratch(m, n))
+
+
+def null_rows(posture, limit, centre, rate, dls, m):
+    """The ``null`` array of :func:`sliding_stage`, shape (B, 3n + 2 + m n).
+
+    Per row q_p, ℓ = k_lim / h², c (n each, from (B, n) arrays), K_n / D_n and
+    λ (from (B,) arrays), then room for Ĵ (m, n) of a row left UNDECIDED
+    (:func:`undecided_jacobians`).
+    """
+    B, n = posture.shape
+    out = np.zeros((B, 3 * n + 2 + m * n))
+    out[:, :n], out[:, n : 2 * n], out[:, 2 * n : 3 * n] = posture, limit, centre
+    out[:, 3 * n], out[:, 3 * n + 1] = rate, dls
+    return out
+
+
+def undecided_jacobians(null, m, n):
+    """The Ĵ (B, m, n) :func:`sliding_stage` wrote into :func:`null_rows`'s array."""
+    return null[:, 3 * n + 2 :].reshape(-1, m, n)
 
 
 @njit(cache=True, inline="always")
-def _row_reference(b, q, J, X_r, rcond_min, redundant, null, general, v_r, info, J_out):
-    """Row b's q̇_r of (N3), Ĵ^# Ẋ_r2 + N q̇₀ (``redundant``), else the damped Ĵ^# Ẋ_r2.
+def _row_reference(q, J, X_r, rcond_min, null, general, v_r, info):
+    """A row's q̇_r of (N3), Ĵ^# Ẋ_r2 + N q̇₀ (redundant: m < n), else the damped Ĵ^# Ẋ_r2.
 
     Ĵ^# and N are (G1)–(G2) with W = I and the row's λ, by the row functions
     of :mod:`cartesian_smc.numerics.kernels.generalised` (those of
     :class:`~cartesian_smc.numerics.generalised.GeneralisedInverse`), q̇₀ is
-    :func:`~.nullspace_kernels.row_posture_velocity`'s.  ``null`` is the rows'
-    (q_p, ℓ, c (B, n), K_n / D_n, λ (B,)), ``general`` :func:`_reference_scratch`'s.
+    :func:`~.nullspace_kernels.row_posture_velocity`'s.  ``null`` is the row's
+    :func:`null_rows` (3n + 2 + m n,), ``general`` :func:`_reference_scratch`'s.
     A row whose rank bound is not accepted gets (UNDECIDED, bound) in ``info``
-    (2,) and its Ĵ in ``J_out`` (m, n), for the SVD to decide; its v_r (n,) is
-    the one it has if accepted (NaN where the factors are).
+    (2,) and its Ĵ in ``null``, for the SVD to decide; its v_r (n,) is the one
+    it has if accepted (NaN where the factors are).
     """
-    posture, limit, centre, rate, dls = null
+    m, n = J.shape
     WJT, chol, y, z, work = general
-    if redundant:
-        row_posture_velocity(q, posture[b], limit[b], centre[b], rate[b], y)  # q̇₀ of (N3)
+    if m < n:  # q̇₀ of (N3)
+        row_posture_velocity(q, null[:n], null[n : 2 * n], null[2 * n : 3 * n], null[3 * n], y)
     else:
         y[:] = 0.0
-    bound = generalised_factor(J, J, False, dls[b], WJT, chol, work)  # (G1), W = I
+    bound = generalised_factor(J, J, False, null[3 * n + 1], WJT, chol, work)  # (G1), W = I
     if not accepted(bound, rcond_min):
         info[0], info[1] = UNDECIDED, bound
-        J_out[:] = J
+        for i in range(m):
+            for j in range(n):
+                null[3 * n + 2 + i * n + j] = J[i, j]
     row_apply(WJT, chol, J, X_r, y, z, v_r)  # (N3): q̇_r = Ĵ^# Ẋ_r2 + N q̇₀
 
 
@@ -256,8 +283,7 @@ def sliding_law(t, Q, V, X, Xdot, Z, x_d, xdot_d, alpha, gains, minus_K_d, full,
 
 @njit(cache=True)
 def sliding_stage(stage, t, h, S, work, out, x_d, xdot_d, alpha, gains, minus_K_d, full,
-                  plant_ints, plant_floats, ints, floats, shared_scratch, square, redundant, null,
-                  J_out):
+                  plant_ints, plant_floats, ints, floats, shared_scratch, null):
     """One RK4 stage of B closed loops under Case 2's law (module docstring).
 
     Parameters
@@ -280,15 +306,10 @@ def sliding_stage(stage, t, h, S, work, out, x_d, xdot_d, alpha, gains, minus_K_
         The plants' task arrays: the true robots measured.
     shared_scratch : bool
         The plants' and the estimates' chains have one structure (one scratch serves both).
-    square : bool
-        q̇_r = Ĵ⁻¹ Ẋ_r2 by the checked LU; else by :func:`_row_reference`.
-    redundant : bool
-        (N3) with its posture q̇₀ (m < n), else the damped Ĵ^# Ẋ_r2 (not read if ``square``).
-    null : tuple
-        The rows' (q_p, ℓ, c (B, n), K_n / D_n, λ (B,)) of :func:`_row_reference`
-        (not read if ``square``).
-    J_out : ndarray, shape (B, m, n)
-        Ĵ of the rows left UNDECIDED (not written if ``square``).
+    null : ndarray, shape (B, 3n + 2 + m n) or (1, 0)
+        :func:`null_rows`'s: the rows' posture and λ for :func:`_row_reference`
+        ((N3) for m < n, the damped inverse for m = n) and the Ĵ of the rows it
+        leaves UNDECIDED; (1, 0) for the exact inverse: q̇_r = Ĵ⁻¹ Ẋ_r2 by the checked LU.
 
     Returns
     -------
@@ -305,6 +326,7 @@ def sliding_stage(stage, t, h, S, work, out, x_d, xdot_d, alpha, gains, minus_K_
     work_p = scratch(plant[4].shape[1], n)
     work_e = work_p if shared_scratch else scratch(layout[4].shape[1], n)
     lu, general = _lu_scratch(n, m), _reference_scratch(n, m)
+    square = null.shape[1] == 0  # the exact inverse, else (N3) or the damped one
     y, x, xdot, u = np.empty(width), np.empty(m), np.empty(m), np.empty(n)
     J_p, J_e, zdot = np.empty((m, n)), np.empty((m, n)), np.empty(2 * m)
     S_e, X_r, v_r = np.empty(m), np.empty(m), np.empty(n)
@@ -323,8 +345,7 @@ def sliding_stage(stage, t, h, S, work, out, x_d, xdot_d, alpha, gains, minus_K_
         _row_law(b, t, q, x, xdot, z, x_d[r], xdot_d[r], alpha[a], gains[b], square, layout,
                  work_e, lu, zdot, S_e, X_r, v_r, J_e, info[b])
         if not square and info[b, 0] == DONE:  # (N3), or the damped inverse
-            _row_reference(b, q, J_e, X_r, gains[b, m + 2], redundant, null, general, v_r,
-                           info[b], J_out[b])
+            _row_reference(q, J_e, X_r, gains[b, m + 2], null[b], general, v_r, info[b])
         _row_damping(minus_K_d[b], full, v, v_r, u)
         if not angle <= plant[5]:  # the plant's refusal is the row's (its x is NaN)
             info[b, 0], info[b, 1] = PLANT_ORIENTATION, angle

@@ -117,8 +117,17 @@ def accepted(bound, rcond_min):
 
 @njit(cache=True)
 def generalised_scratch(m, n):
-    """Scratch of :func:`row_factor`: two (m, m) grams, W's factor (n, n), an n- and an m-vector."""
-    return np.empty((m, m)), np.empty((m, m)), np.empty((n, n)), np.empty(n), np.empty(m)
+    """Scratch of :func:`row_factor`: two (m, m) grams, W's factor (n, n), an n- and an m-vector.
+
+    Views of one allocation (a stage kernel makes its scratch at every call).
+    """
+    e0 = m * m
+    e1 = 2 * e0
+    e2 = e1 + n * n
+    e3 = e2 + n
+    buffer = np.empty(e3 + m)
+    return (buffer[:e0].reshape((m, m)), buffer[e0:e1].reshape((m, m)),
+            buffer[e1:e2].reshape((n, n)), buffer[e2:e3], buffer[e3:])
 
 
 @njit(cache=True)
