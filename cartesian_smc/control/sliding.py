@@ -243,8 +243,8 @@ def _sliding_stages(law, plant_tasks, shared_scratch):
     """
     B, m, n = len(law._gains), law._m, law._n
     null = law._null
-    if null is None:  # the exact inverse: no (N3) array
-        rows, dls = np.zeros((1, 0)), None
+    if null is None:  # the exact inverse: no (N3) (sliding_stage compiled without it)
+        rows = dls = None
     else:
         dls = np.broadcast_to(null.dls, (B,))
         rows = null_rows(*null.rows, dls, m)

@@ -306,10 +306,11 @@ def sliding_stage(stage, t, h, S, work, out, x_d, xdot_d, alpha, gains, minus_K_
         The plants' task arrays: the true robots measured.
     shared_scratch : bool
         The plants' and the estimates' chains have one structure (one scratch serves both).
-    null : ndarray, shape (B, 3n + 2 + m n) or (1, 0)
+    null : ndarray, shape (B, 3n + 2 + m n), or None
         :func:`null_rows`'s: the rows' posture and λ for :func:`_row_reference`
         ((N3) for m < n, the damped inverse for m = n) and the Ĵ of the rows it
-        leaves UNDECIDED; (1, 0) for the exact inverse: q̇_r = Ĵ⁻¹ Ẋ_r2 by the checked LU.
+        leaves UNDECIDED; None for the exact inverse, q̇_r = Ĵ⁻¹ Ẋ_r2 by the
+        checked LU (numba then prunes the (N3) branch: a kernel of its own).
 
     Returns
     -------
@@ -325,8 +326,9 @@ def sliding_stage(stage, t, h, S, work, out, x_d, xdot_d, alpha, gains, minus_K_
     plant, layout = unpack(plant_ints, plant_floats, B), unpack(ints, floats, B)
     work_p = scratch(plant[4].shape[1], n)
     work_e = work_p if shared_scratch else scratch(layout[4].shape[1], n)
-    lu, general = _lu_scratch(n, m), _reference_scratch(n, m)
-    square = null.shape[1] == 0  # the exact inverse, else (N3) or the damped one
+    lu = _lu_scratch(n, m)
+    if null is not None:
+        general = _reference_scratch(n, m)
     y, x, xdot, u = np.empty(width), np.empty(m), np.empty(m), np.empty(n)
     J_p, J_e, zdot = np.empty((m, n)), np.empty((m, n)), np.empty(2 * m)
     S_e, X_r, v_r = np.empty(m), np.empty(m), np.empty(n)
@@ -342,10 +344,11 @@ def sliding_stage(stage, t, h, S, work, out, x_d, xdot_d, alpha, gains, minus_K_
             xdot[i] = s
         r = b if x_d.shape[0] > 1 else 0
         a = b if alpha.shape[0] > 1 else 0
-        _row_law(b, t, q, x, xdot, z, x_d[r], xdot_d[r], alpha[a], gains[b], square, layout,
-                 work_e, lu, zdot, S_e, X_r, v_r, J_e, info[b])
-        if not square and info[b, 0] == DONE:  # (N3), or the damped inverse
-            _row_reference(q, J_e, X_r, gains[b, m + 2], null[b], general, v_r, info[b])
+        _row_law(b, t, q, x, xdot, z, x_d[r], xdot_d[r], alpha[a], gains[b], null is None,
+                 layout, work_e, lu, zdot, S_e, X_r, v_r, J_e, info[b])
+        if null is not None:  # (N3), or the damped inverse (compiled only for them)
+            if info[b, 0] == DONE:
+                _row_reference(q, J_e, X_r, gains[b, m + 2], null[b], general, v_r, info[b])
         _row_damping(minus_K_d[b], full, v, v_r, u)
         if not angle <= plant[5]:  # the plant's refusal is the row's (its x is NaN)
             info[b, 0], info[b, 1] = PLANT_ORIENTATION, angle
