@@ -62,86 +62,80 @@ def _carry(w, alpha, velocity, acceleration, r, velocity_out, acceleration_out, 
 
 
 @njit(cache=True, inline="always")
-def _motion(u, c, s, out):
-    """R_m = c I + s [u]× + (1 − c) u uᵀ (a unit diagonal entry kept exactly 1)."""
-    k = 1.0 - c
-    for i in range(3):
-        for j in range(3):
-            out[i, j] = k * u[i] * u[j]
-        out[i, i] = 1.0 if u[i] * u[i] == 1.0 else c + out[i, i]
-    out[0, 1] -= s * u[2]
-    out[1, 0] += s * u[2]
-    out[0, 2] += s * u[1]
-    out[2, 0] -= s * u[1]
-    out[1, 2] -= s * u[0]
-    out[2, 1] += s * u[0]
+def row_kinematics(q, joints, axis, placements, frame, b, frame_joint, work, P, R, J):
+    """Row b's placements of :func:`frame_kinematics`: P, R and J written in place.
 
-
-@njit(cache=True, inline="always")
-def row_kinematics(q, joints, axis, placements, frame, frame_joint, work, P, R, J):
-    """One row's placements of :func:`frame_kinematics`: P, R and J written in place.
-
-    ``placements`` (nj, 3, 4) and ``frame`` (3, 4) are the row's; ``work`` is
-    :func:`workspace`'s scratch.  J must hold zeros off the frame's support (a
-    new zero array, or one this function wrote for the same chain).  The
-    rates are a second pass, :func:`row_rates`, called by the caller when it
-    needs them: the placements alone then carry none of their code (a branch
-    to them here costs a third of a row's time even when not taken).
+    ``placements`` (B, nj, 3, 4) and ``frame`` (B, 3, 4) are the batch's, read
+    at row ``b``; ``work`` is :func:`workspace`'s scratch.  J must hold zeros
+    off the frame's support (a new zero array, or one this function wrote for
+    the same chain).  The rates are a second pass, :func:`row_rates`, called
+    by the caller when it needs them: the placements alone then carry none of
+    their code (a branch to them here costs a third of a row's time even when
+    not taken).  No array view is made per joint: each costs two atomic
+    reference counts.  The joint motion is R_m = c I + s [u]× + (1 − c) u uᵀ
+    (a unit diagonal entry kept exactly 1).
     """
-    kind, parent, idx_q, idx_v, support = joints[0], joints[1], joints[2], joints[3], joints[4]
-    nj = kind.shape[0]
+    nj = joints.shape[1]
     oR, per_joint, rotations, vectors = work
-    op, oa = per_joint[0], per_joint[1]
-    Rm, Rl = rotations[0], rotations[1]
-    r, t1 = vectors[0], vectors[1]
     for j in range(1, nj):
-        p = parent[j]
-        u = axis[j]
-        qj = q[idx_q[j]]
-        if kind[j] == PRISMATIC:
+        p, kind, i_q = joints[1, j], joints[0, j], joints[2, j]
+        u0, u1, u2 = axis[j, 0], axis[j, 1], axis[j, 2]
+        qj = q[i_q]
+        if kind == PRISMATIC:
             c, s = 1.0, 0.0
-        elif kind[j] == REVOLUTE_UNBOUNDED:
-            c, s = qj, q[idx_q[j] + 1]
+        elif kind == REVOLUTE_UNBOUNDED:
+            c, s = qj, q[i_q + 1]
         else:
             c, s = np.cos(qj), np.sin(qj)
-        _motion(u, c, s, Rm)
-        Pl = placements[j]
-        for i in range(3):  # ᵖR_j R_m and the placement's translation
-            for k in range(3):
-                Rl[i, k] = Pl[i, 0] * Rm[0, k] + Pl[i, 1] * Rm[1, k] + Pl[i, 2] * Rm[2, k]
-            t1[i] = Pl[i, 3]
-            if kind[j] == PRISMATIC:
-                t1[i] += (Pl[i, 0] * u[0] + Pl[i, 1] * u[1] + Pl[i, 2] * u[2]) * qj
+        k = 1.0 - c  # R_m, row by row
+        m00 = 1.0 if u0 * u0 == 1.0 else c + k * u0 * u0
+        m11 = 1.0 if u1 * u1 == 1.0 else c + k * u1 * u1
+        m22 = 1.0 if u2 * u2 == 1.0 else c + k * u2 * u2
+        m01, m02 = k * u0 * u1 - s * u2, k * u0 * u2 + s * u1
+        m10, m12 = k * u1 * u0 + s * u2, k * u1 * u2 - s * u0
+        m20, m21 = k * u2 * u0 - s * u1, k * u2 * u1 + s * u0
+        for i in range(3):  # ᵖR_j R_m into rotations[0], the placement's translation into vectors[0]
+            a0, a1, a2 = placements[b, j, i, 0], placements[b, j, i, 1], placements[b, j, i, 2]
+            rotations[0, i, 0] = a0 * m00 + a1 * m10 + a2 * m20
+            rotations[0, i, 1] = a0 * m01 + a1 * m11 + a2 * m21
+            rotations[0, i, 2] = a0 * m02 + a1 * m12 + a2 * m22
+            vectors[0, i] = placements[b, j, i, 3]
+            if kind == PRISMATIC:
+                vectors[0, i] += (a0 * u0 + a1 * u1 + a2 * u2) * qj
         for i in range(3):
             for k in range(3):
                 oR[j, i, k] = (
-                    oR[p, i, 0] * Rl[0, k] + oR[p, i, 1] * Rl[1, k] + oR[p, i, 2] * Rl[2, k]
+                    oR[p, i, 0] * rotations[0, 0, k] + oR[p, i, 1] * rotations[0, 1, k]
+                    + oR[p, i, 2] * rotations[0, 2, k]
                 )
-            op[j, i] = op[p, i] + (
-                oR[p, i, 0] * t1[0] + oR[p, i, 1] * t1[1] + oR[p, i, 2] * t1[2]
+            per_joint[0, j, i] = per_joint[0, p, i] + (
+                oR[p, i, 0] * vectors[0, 0] + oR[p, i, 1] * vectors[0, 1]
+                + oR[p, i, 2] * vectors[0, 2]
             )
-            oa[j, i] = oR[j, i, 0] * u[0] + oR[j, i, 1] * u[1] + oR[j, i, 2] * u[2]
+            per_joint[1, j, i] = oR[j, i, 0] * u0 + oR[j, i, 1] * u1 + oR[j, i, 2] * u2
     f = frame_joint
-    Mf = frame
-    Rj = oR[f]
     for i in range(3):
         for k in range(3):
-            R[i, k] = Rj[i, 0] * Mf[0, k] + Rj[i, 1] * Mf[1, k] + Rj[i, 2] * Mf[2, k]
-        P[i] = op[f, i] + Rj[i, 0] * Mf[0, 3] + Rj[i, 1] * Mf[1, 3] + Rj[i, 2] * Mf[2, 3]
+            R[i, k] = (
+                oR[f, i, 0] * frame[b, 0, k] + oR[f, i, 1] * frame[b, 1, k]
+                + oR[f, i, 2] * frame[b, 2, k]
+            )
+        P[i] = per_joint[0, f, i] + oR[f, i, 0] * frame[b, 0, 3] + oR[f, i, 1] * frame[b, 1, 3] + (
+            oR[f, i, 2] * frame[b, 2, 3]
+        )
     for j in range(1, nj):
-        if not support[j]:
+        if not joints[4, j]:
             continue
-        c0 = idx_v[j]
-        if kind[j] == PRISMATIC:
-            for i in range(3):
-                J[i, c0] = oa[j, i]
+        c0 = joints[3, j]
+        a0, a1, a2 = per_joint[1, j, 0], per_joint[1, j, 1], per_joint[1, j, 2]
+        if joints[0, j] == PRISMATIC:
+            J[0, c0], J[1, c0], J[2, c0] = a0, a1, a2
             continue
-        for i in range(3):
-            r[i] = P[i] - op[j, i]
-        _cross(oa[j], r, t1)
-        for i in range(3):
-            J[i, c0] = t1[i]
-            J[3 + i, c0] = oa[j, i]
+        r0, r1, r2 = P[0] - per_joint[0, j, 0], P[1] - per_joint[0, j, 1], P[2] - per_joint[0, j, 2]
+        J[0, c0] = a1 * r2 - a2 * r1  # a_j × (⁰p_f − ⁰p_j)
+        J[1, c0] = a2 * r0 - a0 * r2
+        J[2, c0] = a0 * r1 - a1 * r0
+        J[3, c0], J[4, c0], J[5, c0] = a0, a1, a2
 
 
 @njit(cache=True)
@@ -257,8 +251,7 @@ def frame_kinematics(Q, V, with_velocity, nv, joints, axis, placements, frame, f
     A = out[end[4] :].reshape((B, 6))
     work = workspace(nj)
     for b in range(B):
-        row_kinematics(Q[b], joints, axis, placements[b], frame[b], frame_joint, work, P[b], R[b],
-                       J[b])
+        row_kinematics(Q[b], joints, axis, placements, frame, b, frame_joint, work, P[b], R[b], J[b])
         if with_velocity:
             row_rates(V[b], joints, frame_joint, work, P[b], dJ[b], W[b], A[b])
     return out

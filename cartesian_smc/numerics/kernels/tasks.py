@@ -99,7 +99,7 @@ def row_task(b, q, layout, work, X, J):
     (kind, m, nv, frame_joint, joints, max_angle, axis, placements, frame, axes, normal,
      reference_t) = layout
     kin, P, R, J6, dJ6, W, A, R_e, phi, jlog, H, w_b, rate, J_b, dJ_b = work
-    row_kinematics(q, joints, axis, placements[b], frame[b], frame_joint, kin, P, R, J6)
+    row_kinematics(q, joints, axis, placements, frame, b, frame_joint, kin, P, R, J6)
     plane = 2 if kind == PLANAR_POSE else (m if kind == POSITION else 3)
     for i in range(plane):  # the position rows
         if kind == POSE:
@@ -107,26 +107,30 @@ def row_task(b, q, layout, work, X, J):
             for c in range(nv):
                 J[i, c] = J6[i, c]
             continue
-        a = axes[b, i]
-        X[i] = a[0] * P[0] + a[1] * P[1] + a[2] * P[2]
+        a0, a1, a2 = axes[b, i, 0], axes[b, i, 1], axes[b, i, 2]  # no view: a view costs
+        X[i] = a0 * P[0] + a1 * P[1] + a2 * P[2]
         for c in range(nv):
-            J[i, c] = a[0] * J6[0, c] + a[1] * J6[1, c] + a[2] * J6[2, c]
+            J[i, c] = a0 * J6[0, c] + a1 * J6[1, c] + a2 * J6[2, c]
     if kind == POSITION:
         return 0.0
-    Rt = reference_t[b]
     for i in range(3):
         for k in range(3):
-            R_e[i, k] = Rt[i, 0] * R[0, k] + Rt[i, 1] * R[1, k] + Rt[i, 2] * R[2, k]
+            R_e[i, k] = (
+                reference_t[b, i, 0] * R[0, k] + reference_t[b, i, 1] * R[1, k]
+                + reference_t[b, i, 2] * R[2, k]
+            )
     theta = row_log3_jlog3(R_e, phi, jlog)
     if not theta <= max_angle:
         X[:] = np.nan
         J[:] = np.nan
         return theta
     if kind == PLANAR_POSE:
-        n, body = normal[b, 0], normal[b, 1]
-        X[2] = body[0] * phi[0] + body[1] * phi[1] + body[2] * phi[2]
+        X[2] = normal[b, 1, 0] * phi[0] + normal[b, 1, 1] * phi[1] + normal[b, 1, 2] * phi[2]
         for c in range(nv):
-            J[2, c] = n[0] * J6[3, c] + n[1] * J6[4, c] + n[2] * J6[5, c]
+            J[2, c] = (
+                normal[b, 0, 0] * J6[3, c] + normal[b, 0, 1] * J6[4, c]
+                + normal[b, 0, 2] * J6[5, c]
+            )
         return theta
     for i in range(3):
         X[3 + i] = phi[i]
