@@ -94,7 +94,7 @@ def row_kinematics(q, joints, axis, placements, frame, b, frame_joint, work, P, 
         m01, m02 = k * u0 * u1 - s * u2, k * u0 * u2 + s * u1
         m10, m12 = k * u1 * u0 + s * u2, k * u1 * u2 - s * u0
         m20, m21 = k * u2 * u0 - s * u1, k * u2 * u1 + s * u0
-        for i in range(3):  # ᵖR_j R_m into rotations[0], the placement's translation into vectors[0]
+        for i in range(3):  # ᵖR_j R_m into rotations[0], the placement's translation vectors[0]
             a0, a1, a2 = placements[b, j, i, 0], placements[b, j, i, 1], placements[b, j, i, 2]
             rotations[0, i, 0] = a0 * m00 + a1 * m10 + a2 * m20
             rotations[0, i, 1] = a0 * m01 + a1 * m11 + a2 * m21
@@ -251,7 +251,8 @@ def frame_kinematics(Q, V, with_velocity, nv, joints, axis, placements, frame, f
     A = out[end[4] :].reshape((B, 6))
     work = workspace(nj)
     for b in range(B):
-        row_kinematics(Q[b], joints, axis, placements, frame, b, frame_joint, work, P[b], R[b], J[b])
+        row_kinematics(Q[b], joints, axis, placements, frame, b, frame_joint, work, P[b], R[b],
+                       J[b])
         if with_velocity:
             row_rates(V[b], joints, frame_joint, work, P[b], dJ[b], W[b], A[b])
     return out
