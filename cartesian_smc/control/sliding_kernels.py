@@ -249,35 +249,38 @@ def sliding_stage(stage, t, h, S, work, out, x_d, xdot_d, alpha, gains, minus_K_
     work_p = scratch(plant[4].shape[1], n)
     work_e = work_p if shared_scratch else scratch(layout[4].shape[1], n)
     lu = _lu_scratch(n, m)
-    y, x, xdot, u = np.empty(width), np.empty(m), np.empty(m), np.empty(n)
-    J_p, J_e, zdot = np.empty((m, n)), np.empty((m, n)), np.empty(2 * m)
-    S_e, X_r, v_r = np.empty(m), np.empty(m), np.empty(n)
+    row = np.empty(width + 2 * n + 6 * m + m * n)  # a row's vectors and J: one allocation
+    y, u, v_r = row[:width], row[width : width + n], row[width + n : width + 2 * n]
+    e = width + 2 * n
+    x, xdot = row[e : e + m], row[e + m : e + 2 * m]
+    S_e, X_r = row[e + 2 * m : e + 3 * m], row[e + 3 * m : e + 4 * m]
+    zdot = row[e + 4 * m : e + 6 * m]
+    J = row[e + 6 * m :].reshape((m, n))  # the plant's J, then (ẋ formed) the estimate's Ĵ
     failed = 0
     for b in range(B):
         stage_state(stage, h, S, K, As, b, n, y)
         q, v, z = y[:n], y[n : 2 * n], y[2 * n :]
-        angle = row_task(b, q, plant, work_p, x, J_p)  # x = f(q) on the true robot
+        angle = row_task(b, q, plant, work_p, x, J)  # x = f(q) on the true robot
         for i in range(m):  # ẋ = J q̇
             s = 0.0
             for j in range(n):
-                s += J_p[i, j] * v[j]
+                s += J[i, j] * v[j]
             xdot[i] = s
         r = b if x_d.shape[0] > 1 else 0
         a = b if alpha.shape[0] > 1 else 0
         _row_law(b, t, q, x, xdot, z, x_d[r], xdot_d[r], alpha[a], gains[b], True, layout,
-                 work_e, lu, zdot, S_e, X_r, v_r, J_e, info[b])
+                 work_e, lu, zdot, S_e, X_r, v_r, J, info[b])
         _row_damping(minus_K_d[b], full, v, v_r, u)
         if not angle <= plant[5]:  # the plant's refusal is the row's (its x is NaN)
             info[b, 0], info[b, 1] = PLANT_ORIENTATION, angle
             u[:] = np.nan
         if info[b, 0] != DONE:
             failed += 1
-        k = K[stage, b]
-        for i in range(n):
+        for i in range(n):  # no view of K: each costs two atomic reference counts per row
             Qs[b, i], Vs[b, i], Us[b, i] = q[i], v[i], u[i]
-            k[i] = v[i]
+            K[stage, b, i] = v[i]
         for i in range(2 * m):
-            k[2 * n + i] = zdot[i]
+            K[stage, b, 2 * n + i] = zdot[i]
         if stage == 0:
             for i in range(m):
                 out[b, i], out[b, m + i] = x[i], xdot[i]

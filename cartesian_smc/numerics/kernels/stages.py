@@ -73,12 +73,11 @@ def stage_state(stage, h, S, K, A, b, n, y):
         for i in range(width):
             y[i] = S[b, i]
         return
-    k = K[stage - 1, b]
-    for i in range(n):
-        k[n + i] = A[b, i]
+    for i in range(n):  # K indexed, not viewed: a view costs two atomic reference counts
+        K[stage - 1, b, n + i] = A[b, i]
     a = 0.5 * h if stage < 3 else h  # y₂, y₃ = S + (h/2) k; y₄ = S + h k₃
     for i in range(width):
-        y[i] = S[b, i] + a * k[i]
+        y[i] = S[b, i] + a * K[stage - 1, b, i]
 
 
 @njit(cache=True)
