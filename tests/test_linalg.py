@@ -8,6 +8,12 @@ from cartesian_smc.errors import SingularJacobianError
 from cartesian_smc.numerics.linalg import RowFactors, factor_checked, lu_solve
 
 
+def true_rcond(A):
+    """1 / (‖A‖₁ ‖A⁻¹‖₁) of each matrix."""
+    norms = np.linalg.norm(A, 1, axis=(1, 2)) * np.linalg.norm(np.linalg.inv(A), 1, axis=(1, 2))
+    return 1.0 / norms
+
+
 def lapack_rcond(A):
     lu, _, info = dgetrf(A)
     return 0.0 if info else dgecon(lu, dlange("1", A), norm="1")[0]
@@ -52,10 +58,11 @@ def test_decision_is_dgecons_and_refusals_name_the_row(n, rcond_min):
     x = factors.solve(np.ones((len(A), n)))
     assert np.isnan(x[~accepted]).all() and np.isfinite(x[accepted]).all()
     estimates = np.array([lapack_rcond(a) for a in A])
-    by_bound = factors.rcond < estimates * (1 - 1e-6)  # accepted by |det A| / (n ‖A‖_F^n)
+    # accepted by (B), |det A| (n − 1)^{(n−1)/2} / (n ‖A‖_F^n): a lower bound of the true rcond₁
+    by_bound = factors.rcond < estimates * (1 - 1e-6)
     assert np.all(factors.rcond[by_bound] >= rcond_min)
-    if n <= 3:  # the bound loosens as ‖A‖_F^n grows: it is there for the small tasks
-        assert by_bound.any()
+    assert by_bound.any()
+    assert np.all(factors.rcond[by_bound] <= true_rcond(A[by_bound]) * (1 + 1e-12))
 
 
 @pytest.mark.parametrize("n", [2, 3, 6])

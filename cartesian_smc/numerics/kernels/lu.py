@@ -14,14 +14,20 @@ For each row A (n × n):
   1-norm reciprocal condition number (in practice within a factor of a few);
   a zero pivot gives rcond = 0, a non-finite matrix NaN.  Most Jacobians of
   a run are far from singular, and a cheaper sufficient test decides first:
-  σ_min ≥ |det A| / σ_max^{n−1} and σ_max ≤ ‖A‖_F give rcond₂ ≥ |det A| / ‖A‖_F^n,
-  and rcond₁ ≥ rcond₂ / n, |det A| being the product of the pivots.  When
-  this lower bound already reaches the row's ``rcond_min``, so does the true
-  rcond₁, hence the estimate (it bounds ‖A⁻¹‖₁ from below): the bound is
-  returned and the estimate skipped, so the decision is always the one the
-  estimate alone would take.  The bound loosens with n (for the identity it
-  is 1/n^{n/2+1}): it serves small tasks such as the planar m = n = 2 of the
-  paper;
+  |det A| = σ_min ∏ᵢ₌₁ⁿ⁻¹ σᵢ with ∏ᵢ₌₁ⁿ⁻¹ σᵢ² ≤ (‖A‖_F² / (n − 1))ⁿ⁻¹ (the
+  means of the other n − 1 squared singular values) gives
+  σ_min ≥ |det A| ((n − 1) / ‖A‖_F²)^{(n−1)/2} (Yu and Gu's bound); with
+  σ_max ≤ ‖A‖_F and rcond₁ ≥ rcond₂ / n::
+
+      rcond₁ ≥ |det A| (n − 1)^{(n−1)/2} / (n ‖A‖_F^n)                        (B)
+
+  |det A| being the product of the pivots.  When this lower bound already
+  reaches the row's ``rcond_min``, so does the true rcond₁, hence the
+  estimate (it bounds ‖A⁻¹‖₁ from below): the bound is returned and the
+  estimate skipped, so the decision is always the one the estimate alone
+  would take.  For the identity (B) is (n − 1)^{(n−1)/2} / n^{n/2+1}
+  (1/8 at n = 2, 0.017 at n = 6): it accepts the 6-D Jacobians of a pose
+  task away from singularities as well as the paper's 2 × 2;
 * x = A⁻¹ b by the row interchanges, forward substitution with L and back
   substitution with U.
 
@@ -176,7 +182,8 @@ def row_factor(A, LU, piv, x, sign, rcond_min):
     det = 1.0
     for k in range(n):
         det *= LU[k, k]
-    bound = abs(det) / (n * np.sqrt(frobenius) ** n)  # rcond₁ ≥ |det A| / (n ‖A‖_F^n)
+    # (B): rcond₁ ≥ |det A| (n − 1)^{(n−1)/2} / (n ‖A‖_F^n)
+    bound = abs(det) * (n - 1) ** (0.5 * (n - 1)) / (n * np.sqrt(frobenius) ** n)
     if bound >= rcond_min:
         return bound
     return (1.0 / _inverse_norm(LU, x, sign)) / norm
