@@ -87,13 +87,13 @@ def row_kinematics(q, joints, axis, placements, frame, b, frame_joint, work, P, 
             c, s = qj, q[i_q + 1]
         else:
             c, s = np.cos(qj), np.sin(qj)
-        k = 1.0 - c  # R_m, row by row
-        m00 = 1.0 if u0 * u0 == 1.0 else c + k * u0 * u0
-        m11 = 1.0 if u1 * u1 == 1.0 else c + k * u1 * u1
-        m22 = 1.0 if u2 * u2 == 1.0 else c + k * u2 * u2
-        m01, m02 = k * u0 * u1 - s * u2, k * u0 * u2 + s * u1
-        m10, m12 = k * u1 * u0 + s * u2, k * u1 * u2 - s * u0
-        m20, m21 = k * u2 * u0 - s * u1, k * u2 * u1 + s * u0
+        vers = 1.0 - c  # R_m, entry by entry
+        m00 = 1.0 if u0 * u0 == 1.0 else c + vers * u0 * u0
+        m11 = 1.0 if u1 * u1 == 1.0 else c + vers * u1 * u1
+        m22 = 1.0 if u2 * u2 == 1.0 else c + vers * u2 * u2
+        m01, m02 = vers * u0 * u1 - s * u2, vers * u0 * u2 + s * u1
+        m10, m12 = vers * u1 * u0 + s * u2, vers * u1 * u2 - s * u0
+        m20, m21 = vers * u2 * u0 - s * u1, vers * u2 * u1 + s * u0
         for i in range(3):  # ᵖR_j R_m into rotations[0], the placement's translation vectors[0]
             a0, a1, a2 = placements[b, j, i, 0], placements[b, j, i, 1], placements[b, j, i, 2]
             rotations[0, i, 0] = a0 * m00 + a1 * m10 + a2 * m20
