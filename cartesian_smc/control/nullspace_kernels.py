@@ -15,12 +15,13 @@ posture, ℓ = k_lim / h² per joint and c the middle of its range
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from ..numerics.kernels.cache import njit
 
 __all__ = ["row_posture_velocity", "posture_velocities"]
 
 
-@njit(cache=True)
+@njit
 def row_posture_velocity(q, posture, limit, centre, rate, out):
     """q̇₀ of (N3) (rad/s) into ``out`` (n,), from q, q_p, ℓ and c (n,) and K_n / D_n (1/s)."""
     for i in range(q.shape[0]):
@@ -28,7 +29,7 @@ def row_posture_velocity(q, posture, limit, centre, rate, out):
         out[i] = -rate * e  # (N3): q̇₀ = −(K_n / D_n) e
 
 
-@njit(cache=True)
+@njit
 def posture_velocities(Q, posture, limit, centre, rate):
     """q̇₀ of (N3) per row, shape (B, n).
 

@@ -29,8 +29,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from ..numerics.kernels.cache import njit
 from ..numerics.kernels.generalised import accepted, generalised_scratch, row_apply
 from ..numerics.kernels.generalised import row_factor as generalised_factor
 from ..numerics.kernels.lu import row_factor, row_solve
@@ -56,7 +56,7 @@ PLANT_ORIENTATION = 3.0
 UNDECIDED = 4.0
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _row_surface(t, x, xdot, z, x_d, xdot_d, alpha, kappa, S_e):
     """S_e = S_x − S_d of eq. (13) for one row into ``S_e`` (m,); 0 at t = 0."""
     m = x.shape[0]
@@ -69,7 +69,7 @@ def _row_surface(t, x, xdot, z, x_d, xdot_d, alpha, kappa, S_e):
         S_e[i] = S_x - z[m + i] * decay  # (13): S_e = S_x − S_x(t₀) e^{−κt}
 
 
-@njit(cache=True)
+@njit
 def surfaces(t, X, Xdot, Z, x_d, xdot_d, alpha, kappa):
     """S_e = S_x − S_d of eq. (13) per row, shape (N, m); S_e = 0 where t = 0.
 
@@ -92,13 +92,13 @@ def surfaces(t, X, Xdot, Z, x_d, xdot_d, alpha, kappa):
     return out
 
 
-@njit(cache=True)
+@njit
 def _lu_scratch(n, m):
     """Scratch of :func:`_row_law`: Ĵ's LU factors, pivots, two vectors and the estimate's x̂."""
     return np.empty((n, n)), np.empty(n, dtype=np.int64), np.empty(n), np.empty(n), np.empty(m)
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _row_law(b, t, q, x, xdot, z, x_d, xdot_d, alpha, g, square, layout, work, lu, zdot, S_e,
              X_r, v_r, J, info):
     """One row's σ̇ (into zdot (2m,)), S_e, Ẋ_r2, Ĵ and q̇_r = Ĵ⁻¹ Ẋ_r2 (eqs. 12–14).
@@ -136,7 +136,7 @@ def _row_law(b, t, q, x, xdot, z, x_d, xdot_d, alpha, g, square, layout, work, l
     row_solve(LU, piv, X_r, v_r)  # (12), (14): q̇_r = Ĵ⁻¹ Ẋ_r2
 
 
-@njit(cache=True)
+@njit
 def _reference_scratch(n, m):
     """Scratch of :func:`_row_reference`: W⁻¹Ĵᵀ (n, m), G_λ's factor (m, m), q̇₀ (n,), (m,)
     (views of one allocation) and :func:`generalised_scratch`'s."""
@@ -167,7 +167,7 @@ def undecided_jacobians(null, m, n):
     return null[:, 3 * n + 2 :].reshape(-1, m, n)
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _row_reference(q, J, X_r, rcond_min, null, general, v_r, info):
     """A row's q̇_r of (N3), Ĵ^# Ẋ_r2 + N q̇₀ (redundant: m < n), else the damped Ĵ^# Ẋ_r2.
 
@@ -195,7 +195,7 @@ def _row_reference(q, J, X_r, rcond_min, null, general, v_r, info):
     row_apply(WJT, chol, J, X_r, y, z, v_r)  # (N3): q̇_r = Ĵ^# Ẋ_r2 + N q̇₀
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _row_damping(minus_K_d, full, v, v_r, u):
     """(17): u = −K_d2 Ŝ_r2 with Ŝ_r2 = q̇ − q̇_r (12), −K_d2 (n, n) full or its diagonal."""
     n = v.shape[0]
@@ -209,7 +209,7 @@ def _row_damping(minus_K_d, full, v, v_r, u):
             u[i] = minus_K_d[i, i] * (v[i] - v_r[i])
 
 
-@njit(cache=True)
+@njit
 def damping_rows(minus_K_d, full, V, V_r):
     """(17) of every row: U (B, n) from −K_d2 (B, n, n), q̇ and q̇_r (B, n)."""
     U = np.empty(V.shape)
@@ -218,7 +218,7 @@ def damping_rows(minus_K_d, full, V, V_r):
     return U
 
 
-@njit(cache=True)
+@njit
 def sliding_law(t, Q, V, X, Xdot, Z, x_d, xdot_d, alpha, gains, minus_K_d, full, square, ints,
                 floats):
     """Eqs. (12), (13), (14) and, for a square Ĵ, (17) of every row.
@@ -281,7 +281,7 @@ def sliding_law(t, Q, V, X, Xdot, Z, x_d, xdot_d, alpha, gains, minus_K_d, full,
     return out
 
 
-@njit(cache=True)
+@njit
 def sliding_stage(stage, t, h, S, work, out, x_d, xdot_d, alpha, gains, minus_K_d, full,
                   plant_ints, plant_floats, ints, floats, shared_scratch, null):
     """One RK4 stage of B closed loops under Case 2's law (module docstring).

@@ -32,7 +32,8 @@ compile time (measured: 4.2 s against 8.6 s for the factor kernel with
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from .cache import njit
 
 __all__ = [
     "MARGIN", "accepted", "generalised_scratch", "row_factor", "row_apply",
@@ -45,7 +46,7 @@ __all__ = [
 MARGIN = 1e-3
 
 
-@njit(cache=True)
+@njit
 def _cholesky(A, L):
     """L (lower, into ``L``) with A = L Lᵀ; False when a pivot is not > 0 (A not definite)."""
     n = A.shape[0]
@@ -67,7 +68,7 @@ def _cholesky(A, L):
     return True
 
 
-@njit(cache=True)
+@njit
 def _forward(L, x):
     """x ← L⁻¹ x in place."""
     for i in range(L.shape[0]):
@@ -77,7 +78,7 @@ def _forward(L, x):
         x[i] = s / L[i, i]
 
 
-@njit(cache=True)
+@njit
 def _inverse_trace(L, e):
     """tr((L Lᵀ)⁻¹) = ‖L⁻¹‖_F² for a lower triangular L (m, m); ``e`` (m,) is scratch.
 
@@ -98,7 +99,7 @@ def _inverse_trace(L, e):
     return trace
 
 
-@njit(cache=True)
+@njit
 def _cholesky_solve(L, x):
     """x ← (L Lᵀ)⁻¹ x in place."""
     _forward(L, x)
@@ -109,13 +110,13 @@ def _cholesky_solve(L, x):
         x[i] = s / L[i, i]
 
 
-@njit(cache=True)
+@njit
 def accepted(bound, rcond_min):
     """Whether a row's rank bound L accepts it: L ≥ rcond_min² (1 + :data:`MARGIN`) (NaN: no)."""
     return bound >= rcond_min * rcond_min * (1.0 + MARGIN)
 
 
-@njit(cache=True)
+@njit
 def generalised_scratch(m, n):
     """Scratch of :func:`row_factor`: two (m, m) grams, W's factor (n, n), an n- and an m-vector.
 
@@ -130,7 +131,7 @@ def generalised_scratch(m, n):
             buffer[e1:e2].reshape((n, n)), buffer[e2:e3], buffer[e3:])
 
 
-@njit(cache=True)
+@njit
 def row_factor(A, W, weighted, damping, WJT, chol, scratch):
     """One row's factors of (G1) into ``WJT`` (n, m) and ``chol`` (m, m); its rank bound.
 
@@ -214,7 +215,7 @@ def row_factor(A, W, weighted, damping, WJT, chol, scratch):
     return bound
 
 
-@njit(cache=True)
+@njit
 def row_apply(WJT, chol, A, b, y, z, x):
     """x = y + W⁻¹Jᵀ G_λ⁻¹ (b − J y) of one row into ``x`` (n,): J^# b + N y of (G1)–(G2).
 
@@ -235,7 +236,7 @@ def row_apply(WJT, chol, A, b, y, z, x):
         x[k] = y[k] + s
 
 
-@njit(cache=True)
+@njit
 def factor_generalised(J, W, weighted, damping, rcond_min):
     """The factors of (G1) for every row (:func:`row_factor`), and each undamped row's rank bound.
 
@@ -278,7 +279,7 @@ def factor_generalised(J, W, weighted, damping, rcond_min):
     return out, bound, undecided[:count]
 
 
-@njit(cache=True)
+@njit
 def apply_generalised(factors, J, ok, b, y):
     """x = y + W⁻¹Jᵀ G_λ⁻¹ (b − J y) of every row (:func:`row_apply`); NaN where not ``ok``.
 

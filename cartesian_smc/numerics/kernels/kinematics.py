@@ -35,21 +35,21 @@ from q as they are, as Pinocchio does.  Compiled once and cached on disk
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from .cache import njit
 from .chain import PRISMATIC, REVOLUTE_UNBOUNDED
 
 __all__ = ["frame_kinematics", "batch_kinematics", "row_kinematics", "row_rates", "workspace"]
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _cross(a, b, out):
     out[0] = a[1] * b[2] - a[2] * b[1]
     out[1] = a[2] * b[0] - a[0] * b[2]
     out[2] = a[0] * b[1] - a[1] * b[0]
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _carry(w, alpha, velocity, acceleration, r, velocity_out, acceleration_out, t1, t2):
     """A point r further on one body: ṗ + ω × r and a + α × r + ω × (ω × r) (t1, t2 scratch)."""
     _cross(w, r, t1)
@@ -61,7 +61,7 @@ def _carry(w, alpha, velocity, acceleration, r, velocity_out, acceleration_out, 
         acceleration_out[i] = acceleration[i] + t1[i] + t2[i]
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def row_kinematics(q, joints, axis, placements, frame, b, frame_joint, work, P, R, J):
     """Row b's placements of :func:`frame_kinematics`: P, R and J written in place.
 
@@ -138,7 +138,7 @@ def row_kinematics(q, joints, axis, placements, frame, b, frame_joint, work, P, 
         J[3, c0], J[4, c0], J[5, c0] = a0, a1, a2
 
 
-@njit(cache=True)
+@njit
 def row_rates(v, joints, frame_joint, work, P, dJ, W, A):
     """One row's rates of :func:`frame_kinematics` after :func:`row_kinematics`: dJ, W, A.
 
@@ -196,7 +196,7 @@ def row_rates(v, joints, frame_joint, work, P, dJ, W, A):
             dJ[i, c0] = t1[i] + t2[i]
 
 
-@njit(cache=True)
+@njit
 def workspace(nj):
     """Scratch of :func:`row_kinematics` for a chain of ``nj`` joints (the universe included)."""
     oR = np.zeros((nj, 3, 3))
@@ -206,7 +206,7 @@ def workspace(nj):
     return oR, np.zeros((6, nj, 3)), np.empty((2, 3, 3)), np.empty((3, 3))
 
 
-@njit(cache=True)
+@njit
 def frame_kinematics(Q, V, with_velocity, nv, joints, axis, placements, frame, frame_joint):
     """Frame placement, LOCAL_WORLD_ALIGNED Jacobian and J̇ q̇ of every row (module docstring).
 

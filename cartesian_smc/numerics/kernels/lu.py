@@ -40,7 +40,8 @@ estimate, taken only when the bound does not accept, is compiled once.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from .cache import njit
 
 __all__ = ["row_factor", "row_solve", "factor_rows", "solve_rows", "ITERATIONS"]
 
@@ -48,7 +49,7 @@ __all__ = ["row_factor", "row_solve", "factor_rows", "solve_rows", "ITERATIONS"]
 ITERATIONS = 5
 
 
-@njit(cache=True)
+@njit
 def _lu_solve_factors(LU, x, transposed):
     """x ← U⁻¹ L⁻¹ x, or (transposed) x ← L⁻ᵀ U⁻ᵀ x, in place (no row interchanges)."""
     n = LU.shape[0]
@@ -76,7 +77,7 @@ def _lu_solve_factors(LU, x, transposed):
         x[i] = s
 
 
-@njit(cache=True)
+@njit
 def _first_largest(x):
     """The index of the first entry of largest magnitude (BLAS ``idamax``)."""
     j, best = 0, abs(x[0])
@@ -86,7 +87,7 @@ def _first_largest(x):
     return j
 
 
-@njit(cache=True)
+@njit
 def _inverse_norm(LU, x, sign):
     """‖A⁻¹‖₁ estimated from the LU factors (``dlacn2`` driven as ``dgecon`` drives it)."""
     n = LU.shape[0]
@@ -137,7 +138,7 @@ def _inverse_norm(LU, x, sign):
     return max(est, 2.0 * total / (3.0 * n))
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def row_factor(A, LU, piv, x, sign, rcond_min):
     """LU factors of A into ``LU`` (n, n) and ``piv`` (n,); rcond returned (module docstring).
 
@@ -189,7 +190,7 @@ def row_factor(A, LU, piv, x, sign, rcond_min):
     return (1.0 / _inverse_norm(LU, x, sign)) / norm
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def row_solve(LU, piv, b, out):
     """x = A⁻¹ b into ``out`` (n,) from :func:`row_factor`'s factors."""
     n = LU.shape[0]
@@ -202,7 +203,7 @@ def row_solve(LU, piv, b, out):
     _lu_solve_factors(LU, out, False)
 
 
-@njit(cache=True)
+@njit
 def factor_rows(A, rcond_min):
     """:func:`row_factor` of every row: one buffer (LU (B, n, n), pivots (B, n), rcond (B,)).
 
@@ -237,7 +238,7 @@ def factor_rows(A, rcond_min):
     return out, refused
 
 
-@njit(cache=True)
+@njit
 def solve_rows(factors, B, n, rcond_min, b):
     """A⁻¹ b of every row from :func:`factor_rows`'s buffer; NaN in the rows it refused.
 

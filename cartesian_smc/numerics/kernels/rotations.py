@@ -27,7 +27,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from .cache import njit
 
 __all__ = ["log3_jlog3", "jlog3_rate", "row_log3_jlog3", "row_jlog3_rate", "SERIES_BELOW"]
 
@@ -35,7 +36,7 @@ __all__ = ["log3_jlog3", "jlog3_rate", "row_log3_jlog3", "row_jlog3_rate", "SERI
 SERIES_BELOW = 1e-3
 
 
-@njit(cache=True)
+@njit
 def row_log3_jlog3(R, phi, jlog):
     """log₃(R) into ``phi`` (3,) and Jlog₃ into ``jlog`` (3, 3), eqs. (L1), (L2); returns θ."""
     s0 = 0.5 * (R[2, 1] - R[1, 2])
@@ -67,7 +68,7 @@ def row_log3_jlog3(R, phi, jlog):
     return t
 
 
-@njit(cache=True)
+@njit
 def log3_jlog3(R):
     """(φ, Jlog₃, θ) of every rotation: shapes (B, 3), (B, 3, 3), (B,) (module docstring).
 
@@ -85,7 +86,7 @@ def log3_jlog3(R):
     return phi, jlog, theta
 
 
-@njit(cache=True)
+@njit
 def row_jlog3_rate(phi, jlog, theta, w, H, rate):
     """d/dt Jlog₃ along Ṙ = R [w]× into ``H`` (3, 3), eq. (L3); ``rate`` (3,) scratch."""
     t = theta
@@ -116,7 +117,7 @@ def row_jlog3_rate(phi, jlog, theta, w, H, rate):
     H[2, 1] += 0.5 * rate[0]
 
 
-@njit(cache=True)
+@njit
 def jlog3_rate(phi, jlog, theta, W):
     """d/dt Jlog₃ of every row along Ṙ = R [ω_b]×, eq. (L3): shape (B, 3, 3).
 

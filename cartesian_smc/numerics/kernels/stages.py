@@ -26,7 +26,8 @@ array instead of seven.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from .cache import njit
 
 __all__ = ["stage_buffer", "carve", "stage_state", "rk4_sum", "within"]
 
@@ -46,7 +47,7 @@ def stage_buffer(B: int, width: int, n: int):
     return work, carve(work, B, width, n)
 
 
-@njit(cache=True)
+@njit
 def carve(work, B, width, n):
     """:func:`stage_buffer`'s views, in a kernel: (K, Q, V, U, A, info)."""
     e0 = 4 * B * width
@@ -61,7 +62,7 @@ def carve(work, B, width, n):
     )
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def stage_state(stage, h, S, K, A, b, n, y):
     """Row b's state y of ``stage`` (0–3) into ``y`` (width,); the previous stage's q̈ kept.
 
@@ -80,7 +81,7 @@ def stage_state(stage, h, S, K, A, b, n, y):
         y[i] = S[b, i] + a * K[stage - 1, b, i]
 
 
-@njit(cache=True)
+@njit
 def rk4_sum(h, S, work, n, S_next):
     """S(t + h) = S + (h/6) (k₁ + 2 (k₂ + k₃) + k₄) of every row into S_next (B, width).
 
@@ -98,7 +99,7 @@ def rk4_sum(h, S, work, n, S_next):
             S_next[b, i] = S[b, i] + c * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
 
 
-@njit(cache=True)
+@njit
 def within(S, nq, n, max_speed):
     """Whether every entry of S (B, width) is finite and every joint speed |q̇ᵢ| ≤ ``max_speed``.
 

@@ -21,8 +21,8 @@ the error message.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from .cache import njit
 from .kinematics import row_kinematics, row_rates, workspace
 from .rotations import row_jlog3_rate, row_log3_jlog3
 
@@ -55,7 +55,7 @@ def pack(kind, m, nv, axes, normal, reference_t, max_angle, joints, axis, placem
     return ints, floats
 
 
-@njit(cache=True)
+@njit
 def unpack(ints, floats, B):
     """The views of :func:`pack`'s arrays for B rows: the ``layout`` of :func:`row_task`."""
     kind, m, nv, frame_joint, nj = ints[0], ints[1], ints[2], ints[3], ints[4]
@@ -77,7 +77,7 @@ def unpack(ints, floats, B):
             reference_t)
 
 
-@njit(cache=True)
+@njit
 def scratch(nj, nv):
     """Scratch of :func:`row_task` for a chain of ``nj`` joints and ``nv`` velocities."""
     return (
@@ -87,7 +87,7 @@ def scratch(nj, nv):
     )
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def row_task(b, q, layout, work, X, J):
     """Row b of :func:`task_rows` without velocity: its x and J into X (m,), J (m, nv); its angle.
 
@@ -145,7 +145,7 @@ def row_task(b, q, layout, work, X, J):
     return theta
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def row_task_rate(b, v, layout, work, angle, dJ):
     """J̇ of row b into dJ (m, nv), after :func:`row_task` gave it ``angle`` (NaN beyond)."""
     (kind, m, nv, frame_joint, joints, max_angle, axis, placements, frame, axes, normal,
@@ -189,7 +189,7 @@ def row_task_rate(b, v, layout, work, angle, dJ):
             )
 
 
-@njit(cache=True)
+@njit
 def task_rows(Q, V, with_velocity, ints, floats):
     """x, J (and J̇) of every row's task (module docstring), and the rows refused.
 

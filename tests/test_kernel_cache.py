@@ -1,0 +1,57 @@
+"""The compiled kernels cache per version of their sources, so an update never loads old code."""
+
+import importlib
+import inspect
+import shutil
+
+import numba
+from numba.core import config
+from numba.core.registry import CPUDispatcher
+
+from cartesian_smc.numerics.kernels import cache
+
+
+def _kernels():
+    """Every numba dispatcher defined in a kernel module of :data:`cache.SOURCES`."""
+    root = next(p for p in cache.SOURCES[0].parents if p.name == "cartesian_smc").parent
+    found = []
+    for path in cache.SOURCES:
+        parts = path.relative_to(root).with_suffix("").parts
+        if parts[-1] == "__init__":
+            continue
+        module = importlib.import_module(".".join(parts))
+        found += [
+            value for value in vars(module).values()
+            if isinstance(value, CPUDispatcher) and inspect.getmodule(value.py_func) is module
+        ]
+    return found
+
+
+def test_every_kernel_caches_into_the_folder_of_its_sources():
+    kernels = _kernels()
+    names = {k.py_func.__name__ for k in kernels}
+    assert {"sliding_stage", "row_task", "row_factor", "rk4_sum", "task_rows"} <= names
+    assert cache.FOLDER is not None and cache.source_hash(cache.SOURCES) in cache.FOLDER
+    for kernel in kernels:
+        assert kernel._cache._impl.locator.get_cache_path().startswith(cache.FOLDER), kernel
+
+
+def test_a_change_in_any_kernel_source_names_another_folder(tmp_path):
+    copies = []
+    for path in cache.SOURCES:
+        copy = tmp_path / path.name
+        shutil.copyfile(path, copy)
+        copies.append(copy)
+    before = cache.source_hash(copies)
+    assert before == cache.source_hash(cache.SOURCES)
+    lu = next(c for c in copies if c.name == "lu.py")  # a module others inline
+    lu.write_bytes(lu.read_bytes().replace(b"ITERATIONS = 5", b"ITERATIONS = 6"))
+    assert cache.source_hash(copies) != before
+
+
+def test_a_function_of_ones_own_keeps_numbas_cache_setting(tmp_path, monkeypatch):
+    monkeypatch.setattr(config, "CACHE_DIR", "")
+    kernel = cache.njit(lambda x: x + 1)
+    assert config.CACHE_DIR == ""  # restored after the package's kernel was decorated
+    own = numba.njit(cache=False)(lambda x: x + 2)
+    assert kernel(1) == 2 and own(1) == 3
