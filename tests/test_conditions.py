@@ -58,10 +58,12 @@ def test_digital_controller_holds_the_torque_between_samples(case2):
 
 
 def test_payload_changes_the_true_plant_from_its_time_on(case2):
+    """Before its time the loaded run is the ideal one: to rounding, since the ideal run takes
+    Case 2's compiled stages and realistic conditions the Python loop (2.2e-16 m measured)."""
     ideal = run(case2)
     loaded = run(case2.replace(payload_mass=3.0, payload_time=0.25))
     k = int(np.searchsorted(ideal.t, 0.25))
-    np.testing.assert_array_equal(loaded.x[: k + 1], ideal.x[: k + 1])
+    np.testing.assert_allclose(loaded.x[: k + 1], ideal.x[: k + 1], rtol=0, atol=1e-14)
     assert np.abs(loaded.x[k + 5 :] - ideal.x[k + 5 :]).max() > 1e-6
 
 
