@@ -7,22 +7,30 @@ every RK4 stage each row's task point is measured on its true robot
 the true robots' forward dynamics give q̈: Pinocchio's ``abaInParallel`` for
 the rows whose plants share one dynamic model, ABA row by row otherwise
 (:func:`loop`, :class:`PlantDynamics`).  :func:`ideal` is the paper's
-continuous loop integrated by RK4; :mod:`cartesian_smc.sim.realistic` builds
-its stepper from the same parts.  A failing row is noted, not raised, so that
+continuous loop integrated by RK4; a law with compiled stages (Case 2's)
+is stepped by :func:`staged` instead, one compiled call per stage
+(measurement, law and the stage's state) with ABA between two;
+:mod:`cartesian_smc.sim.realistic` builds its stepper from the Python parts.
+A failing row is noted, not raised, so that
 :func:`cartesian_smc.sim.rollouts.simulate_batch` takes it out of the batch.
 """
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pinocchio as pin
 
+from ..control.protocol import n_state
 from ..model.tasks import TaskRows
 from ..numerics.batching import RowLaw
 from ..numerics.integrators import rk4_step
+from ..numerics.kernels.stages import rk4_sum, stage_buffer
 
 __all__ = [
-    "PlantDynamics", "law_of", "loop", "plus_of", "note", "interrupted", "one_row", "ideal",
+    "PlantDynamics", "law_of", "loop", "plus_of", "note", "interrupted", "one_row", "staged",
+    "ideal",
 ]
 
 
@@ -45,7 +53,17 @@ class PlantDynamics:
         self._whole = len(self._groups) == 1
 
     def __call__(self, Q, V, U):
-        A = np.empty(V.shape)
+        return self.into(Q, V, U, np.empty(V.shape))
+
+    def bound(self, Q, V, U, A):
+        """``aba()``: :meth:`into` of these arrays, bound once (a batch of one's stage pays
+        for every attribute and view a call makes)."""
+        if self._whole:
+            return functools.partial(pin.abaInParallel, 1, self._groups[0][1], Q.T, V.T, U.T, A.T)
+        return functools.partial(self.into, Q, V, U, A)
+
+    def into(self, Q, V, U, A):
+        """q̈ of every row into A (B, n); Q, V, U and A C-contiguous (B, ·). Returns A."""
         if self._whole:  # (n, B) column-major views of the row-major (B, n) arrays
             pin.abaInParallel(1, self._groups[0][1], Q.T, V.T, U.T, A.T)
             return A
@@ -56,7 +74,7 @@ class PlantDynamics:
         return A
 
 
-def loop(plants, controllers, failed=None):
+def loop(plants, controllers, failed=None, law=None):
     """The batched right-hand side S' = F(t, S) of the closed loops, for :func:`rk4_step`.
 
     Parameters
@@ -69,6 +87,8 @@ def loop(plants, controllers, failed=None):
     failed : dict, optional
         Filled with ``{row: exception}`` for the rows whose law failed at a
         stage (the first failure of a row is kept).
+    law : callable, optional
+        The controllers' batched law, if already built (:func:`law_of`).
 
     Returns
     -------
@@ -79,7 +99,7 @@ def loop(plants, controllers, failed=None):
         (nq + n + n_z,) and so on.
     """
     nq, n = plants[0].nq, plants[0].n
-    law = law_of(controllers)
+    law = law or law_of(controllers)
     failed = {} if failed is None else failed
     if len(plants) == 1:
         measure, aba = plants[0]._position_jacobian, plants[0]._aba  # WORLD, as a batch's
@@ -190,6 +210,54 @@ def plus_of(plants):
     return plus
 
 
+def staged(stages, plants, width, h, failed):
+    """``(step, sample)`` of RK4 whose stages are compiled calls, Pinocchio's ABA between them.
+
+    ``stages(stage, t, h, S, work, out) -> failed`` is a law's compiled stage
+    (such as :meth:`~cartesian_smc.control.sliding._SlidingLaw.stages`'s) over
+    :func:`~cartesian_smc.numerics.kernels.stages.stage_buffer`'s ``work``, for
+    rows of state width ``width``;
+    :func:`~cartesian_smc.numerics.kernels.stages.rk4_sum` ends the step.
+    The stages' times are (t, t + h/2, t + h/2, (k + 1) h) for step k from
+    t = k h: the last is the next step's first (``t + h`` may differ from it
+    in the last bit), whose references the law then evaluates once.  The
+    stages' states and the step's sum are
+    :func:`~cartesian_smc.numerics.integrators.rk4_step`'s.  A batch of one is
+    stepped by the same calls (the four stages written out: a loop over them
+    costs a batch of one more than its arithmetic).
+    """
+    B, n, m = len(plants), plants[0].n, plants[0].m
+    work, (_, Q, V, U, A, info) = stage_buffer(B, width, n)
+    aba = PlantDynamics(plants).bound(Q, V, U, A)
+    shape = (B, 2 * m + n)
+
+    def stage(number, t, S, out):
+        if stages(number, t, h, S, work, out):
+            note(failed, stages.failures(Q, info))
+
+    def step(k, t, S):
+        out = np.empty(shape)
+        half = t + 0.5 * h
+        stage(0, t, S, out)
+        aba()
+        stage(1, half, S, out)
+        aba()
+        stage(2, half, S, out)
+        aba()
+        stage(3, (k + 1) * h, S, out)
+        aba()
+        S_next = np.empty(S.shape)
+        rk4_sum(h, S, work, n, S_next)
+        return S_next, (out[:, :m], out[:, m : 2 * m], out[:, 2 * m :])
+
+    def sample(k, t, S):
+        out = np.empty(shape)
+        stage(0, t, S, out)
+        return out[:, :m], out[:, m : 2 * m], out[:, 2 * m :]
+
+    return step, sample
+
+
 def ideal(dt):
     """The paper's continuous closed loop as a batch stepper: RK4 over :func:`loop`.
 
@@ -198,11 +266,18 @@ def ideal(dt):
     and ``sample(k, t, S) -> (X, Xdot, U)`` the outputs at the final state; ``rows``
     are the runs of the batch still in it (their indices in
     :func:`~cartesian_smc.sim.rollouts.simulate_batch`'s ``runs``), for steppers
-    that keep something per run (:mod:`cartesian_smc.sim.realistic`).
+    that keep something per run (:mod:`cartesian_smc.sim.realistic`).  A law
+    with compiled stages (a ``stages(plants)`` method that does not return
+    None) is stepped by :func:`staged`.
     """
 
     def stepper(plants, controllers, failed, rows=None):  # rows: unused here
-        F, plus = loop(plants, controllers, failed), plus_of(plants)
+        law = law_of(controllers)
+        stages = law.stages(plants) if hasattr(law, "stages") else None
+        if stages is not None:
+            width = plants[0].nq + plants[0].n + n_state(controllers[0])
+            return staged(stages, plants, width, dt, failed)
+        F, plus = loop(plants, controllers, failed, law), plus_of(plants)
 
         def step(k, t, S):
             return rk4_step(F, t, S, dt, plus)

@@ -14,14 +14,20 @@ For each row A (n × n):
   1-norm reciprocal condition number (in practice within a factor of a few);
   a zero pivot gives rcond = 0, a non-finite matrix NaN.  Most Jacobians of
   a run are far from singular, and a cheaper sufficient test decides first:
-  σ_min ≥ |det A| / σ_max^{n−1} and σ_max ≤ ‖A‖_F give rcond₂ ≥ |det A| / ‖A‖_F^n,
-  and rcond₁ ≥ rcond₂ / n, |det A| being the product of the pivots.  When
-  this lower bound already reaches the row's ``rcond_min``, so does the true
-  rcond₁, hence the estimate (it bounds ‖A⁻¹‖₁ from below): the bound is
-  returned and the estimate skipped, so the decision is always the one the
-  estimate alone would take.  The bound loosens with n (for the identity it
-  is 1/n^{n/2+1}): it serves small tasks such as the planar m = n = 2 of the
-  paper;
+  |det A| = σ_min ∏ᵢ₌₁ⁿ⁻¹ σᵢ with ∏ᵢ₌₁ⁿ⁻¹ σᵢ² ≤ (‖A‖_F² / (n − 1))ⁿ⁻¹ (the
+  means of the other n − 1 squared singular values) gives
+  σ_min ≥ |det A| ((n − 1) / ‖A‖_F²)^{(n−1)/2} (Yu and Gu's bound); with
+  σ_max ≤ ‖A‖_F and rcond₁ ≥ rcond₂ / n::
+
+      rcond₁ ≥ |det A| (n − 1)^{(n−1)/2} / (n ‖A‖_F^n)                        (B)
+
+  |det A| being the product of the pivots.  When this lower bound already
+  reaches the row's ``rcond_min``, so does the true rcond₁, hence the
+  estimate (it bounds ‖A⁻¹‖₁ from below): the bound is returned and the
+  estimate skipped, so the decision is always the one the estimate alone
+  would take.  For the identity (B) is (n − 1)^{(n−1)/2} / n^{n/2+1}
+  (1/8 at n = 2, 0.017 at n = 6): it accepts the 6-D Jacobians of a pose
+  task away from singularities as well as the paper's 2 × 2;
 * x = A⁻¹ b by the row interchanges, forward substitution with L and back
   substitution with U.
 
@@ -34,7 +40,8 @@ estimate, taken only when the bound does not accept, is compiled once.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from .cache import njit
 
 __all__ = ["row_factor", "row_solve", "factor_rows", "solve_rows", "ITERATIONS"]
 
@@ -42,7 +49,7 @@ __all__ = ["row_factor", "row_solve", "factor_rows", "solve_rows", "ITERATIONS"]
 ITERATIONS = 5
 
 
-@njit(cache=True)
+@njit
 def _lu_solve_factors(LU, x, transposed):
     """x ← U⁻¹ L⁻¹ x, or (transposed) x ← L⁻ᵀ U⁻ᵀ x, in place (no row interchanges)."""
     n = LU.shape[0]
@@ -70,7 +77,7 @@ def _lu_solve_factors(LU, x, transposed):
         x[i] = s
 
 
-@njit(cache=True)
+@njit
 def _first_largest(x):
     """The index of the first entry of largest magnitude (BLAS ``idamax``)."""
     j, best = 0, abs(x[0])
@@ -80,7 +87,7 @@ def _first_largest(x):
     return j
 
 
-@njit(cache=True)
+@njit
 def _inverse_norm(LU, x, sign):
     """‖A⁻¹‖₁ estimated from the LU factors (``dlacn2`` driven as ``dgecon`` drives it)."""
     n = LU.shape[0]
@@ -131,7 +138,7 @@ def _inverse_norm(LU, x, sign):
     return max(est, 2.0 * total / (3.0 * n))
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def row_factor(A, LU, piv, x, sign, rcond_min):
     """LU factors of A into ``LU`` (n, n) and ``piv`` (n,); rcond returned (module docstring).
 
@@ -176,13 +183,14 @@ def row_factor(A, LU, piv, x, sign, rcond_min):
     det = 1.0
     for k in range(n):
         det *= LU[k, k]
-    bound = abs(det) / (n * np.sqrt(frobenius) ** n)  # rcond₁ ≥ |det A| / (n ‖A‖_F^n)
+    # (B): rcond₁ ≥ |det A| (n − 1)^{(n−1)/2} / (n ‖A‖_F^n)
+    bound = abs(det) * (n - 1) ** (0.5 * (n - 1)) / (n * np.sqrt(frobenius) ** n)
     if bound >= rcond_min:
         return bound
     return (1.0 / _inverse_norm(LU, x, sign)) / norm
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def row_solve(LU, piv, b, out):
     """x = A⁻¹ b into ``out`` (n,) from :func:`row_factor`'s factors."""
     n = LU.shape[0]
@@ -195,7 +203,7 @@ def row_solve(LU, piv, b, out):
     _lu_solve_factors(LU, out, False)
 
 
-@njit(cache=True)
+@njit
 def factor_rows(A, rcond_min):
     """:func:`row_factor` of every row: one buffer (LU (B, n, n), pivots (B, n), rcond (B,)).
 
@@ -230,7 +238,7 @@ def factor_rows(A, rcond_min):
     return out, refused
 
 
-@njit(cache=True)
+@njit
 def solve_rows(factors, B, n, rcond_min, b):
     """A⁻¹ b of every row from :func:`factor_rows`'s buffer; NaN in the rows it refused.
 

@@ -21,8 +21,8 @@ the error message.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from .cache import njit
 from .kinematics import row_kinematics, row_rates, workspace
 from .rotations import row_jlog3_rate, row_log3_jlog3
 
@@ -55,25 +55,29 @@ def pack(kind, m, nv, axes, normal, reference_t, max_angle, joints, axis, placem
     return ints, floats
 
 
-@njit(cache=True)
+@njit
 def unpack(ints, floats, B):
     """The views of :func:`pack`'s arrays for B rows: the ``layout`` of :func:`row_task`."""
     kind, m, nv, frame_joint, nj = ints[0], ints[1], ints[2], ints[3], ints[4]
     joints = ints[5 : 5 + 5 * nj].reshape((5, nj))
-    sizes = np.array([1, 3 * nj, 12 * nj * B, 12 * B, 9 * B, 6 * B, 9 * B])
-    end = np.cumsum(sizes)
+    e0 = 1
+    e1 = e0 + 3 * nj  # offsets by hand: an array of sizes and its cumsum cost two allocations
+    e2 = e1 + 12 * nj * B
+    e3 = e2 + 12 * B
+    e4 = e3 + 9 * B
+    e5 = e4 + 6 * B
     max_angle = floats[0]
-    axis = floats[end[0] : end[1]].reshape((nj, 3))
-    placements = floats[end[1] : end[2]].reshape((B, nj, 3, 4))
-    frame = floats[end[2] : end[3]].reshape((B, 3, 4))
-    axes = floats[end[3] : end[4]].reshape((B, 3, 3))
-    normal = floats[end[4] : end[5]].reshape((B, 2, 3))
-    reference_t = floats[end[5] : end[6]].reshape((B, 3, 3))
+    axis = floats[e0:e1].reshape((nj, 3))
+    placements = floats[e1:e2].reshape((B, nj, 3, 4))
+    frame = floats[e2:e3].reshape((B, 3, 4))
+    axes = floats[e3:e4].reshape((B, 3, 3))
+    normal = floats[e4:e5].reshape((B, 2, 3))
+    reference_t = floats[e5 : e5 + 9 * B].reshape((B, 3, 3))
     return (kind, m, nv, frame_joint, joints, max_angle, axis, placements, frame, axes, normal,
             reference_t)
 
 
-@njit(cache=True)
+@njit
 def scratch(nj, nv):
     """Scratch of :func:`row_task` for a chain of ``nj`` joints and ``nv`` velocities."""
     return (
@@ -83,7 +87,7 @@ def scratch(nj, nv):
     )
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def row_task(b, q, layout, work, X, J):
     """Row b of :func:`task_rows` without velocity: its x and J into X (m,), J (m, nv); its angle.
 
@@ -95,7 +99,7 @@ def row_task(b, q, layout, work, X, J):
     (kind, m, nv, frame_joint, joints, max_angle, axis, placements, frame, axes, normal,
      reference_t) = layout
     kin, P, R, J6, dJ6, W, A, R_e, phi, jlog, H, w_b, rate, J_b, dJ_b = work
-    row_kinematics(q, joints, axis, placements[b], frame[b], frame_joint, kin, P, R, J6)
+    row_kinematics(q, joints, axis, placements, frame, b, frame_joint, kin, P, R, J6)
     plane = 2 if kind == PLANAR_POSE else (m if kind == POSITION else 3)
     for i in range(plane):  # the position rows
         if kind == POSE:
@@ -103,26 +107,30 @@ def row_task(b, q, layout, work, X, J):
             for c in range(nv):
                 J[i, c] = J6[i, c]
             continue
-        a = axes[b, i]
-        X[i] = a[0] * P[0] + a[1] * P[1] + a[2] * P[2]
+        a0, a1, a2 = axes[b, i, 0], axes[b, i, 1], axes[b, i, 2]  # no view: a view costs
+        X[i] = a0 * P[0] + a1 * P[1] + a2 * P[2]
         for c in range(nv):
-            J[i, c] = a[0] * J6[0, c] + a[1] * J6[1, c] + a[2] * J6[2, c]
+            J[i, c] = a0 * J6[0, c] + a1 * J6[1, c] + a2 * J6[2, c]
     if kind == POSITION:
         return 0.0
-    Rt = reference_t[b]
     for i in range(3):
         for k in range(3):
-            R_e[i, k] = Rt[i, 0] * R[0, k] + Rt[i, 1] * R[1, k] + Rt[i, 2] * R[2, k]
+            R_e[i, k] = (
+                reference_t[b, i, 0] * R[0, k] + reference_t[b, i, 1] * R[1, k]
+                + reference_t[b, i, 2] * R[2, k]
+            )
     theta = row_log3_jlog3(R_e, phi, jlog)
     if not theta <= max_angle:
         X[:] = np.nan
         J[:] = np.nan
         return theta
     if kind == PLANAR_POSE:
-        n, body = normal[b, 0], normal[b, 1]
-        X[2] = body[0] * phi[0] + body[1] * phi[1] + body[2] * phi[2]
+        X[2] = normal[b, 1, 0] * phi[0] + normal[b, 1, 1] * phi[1] + normal[b, 1, 2] * phi[2]
         for c in range(nv):
-            J[2, c] = n[0] * J6[3, c] + n[1] * J6[4, c] + n[2] * J6[5, c]
+            J[2, c] = (
+                normal[b, 0, 0] * J6[3, c] + normal[b, 0, 1] * J6[4, c]
+                + normal[b, 0, 2] * J6[5, c]
+            )
         return theta
     for i in range(3):
         X[3 + i] = phi[i]
@@ -137,7 +145,7 @@ def row_task(b, q, layout, work, X, J):
     return theta
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def row_task_rate(b, v, layout, work, angle, dJ):
     """J̇ of row b into dJ (m, nv), after :func:`row_task` gave it ``angle`` (NaN beyond)."""
     (kind, m, nv, frame_joint, joints, max_angle, axis, placements, frame, axes, normal,
@@ -181,7 +189,7 @@ def row_task_rate(b, v, layout, work, angle, dJ):
             )
 
 
-@njit(cache=True)
+@njit
 def task_rows(Q, V, with_velocity, ints, floats):
     """x, J (and J̇) of every row's task (module docstring), and the rows refused.
 
