@@ -124,8 +124,10 @@ def floor(controller):
     return lambda q, v: pin.computeFrameJacobian(model, data, q, fid, LWA)
 
 
-def mujoco_step(robot, points, dt, repeats, number):
+def mujoco_step(robot, points, dt, repeats, number, name="mj_step"):
     """Timing of MuJoCo's ``mj_step`` (RK4, plant only) on ``robot``'s arm, or None.
+
+    ``name`` labels the timing (each row of a benchmark times its own).
 
     None when MuJoCo is not installed or the arm cannot be written as an MJCF
     (:func:`cartesian_smc.model.mjcf.mjcf`).
@@ -144,7 +146,7 @@ def mujoco_step(robot, points, dt, repeats, number):
         data.qpos[:], data.qvel[:] = q, v
         mujoco.mj_step(model, data)
 
-    return measure("mj_step", cycling(step, [(p[1], p[2]) for p in points]), repeats, number)
+    return measure(name, cycling(step, [(p[1], p[2]) for p in points]), repeats, number)
 
 
 def _batched(points, rows: int):
@@ -223,7 +225,7 @@ def bench(controller_name, repeats, number, experiment_repeats, robot: str = "pa
         f"{label} rk4 step, per run of {BATCH}", lambda: stepB(0, t, S), repeats,
         max(1, number // BATCH),
     ).per(BATCH)
-    mj = mujoco_step(plant, points, dt, repeats, number)
+    mj = mujoco_step(plant, points, dt, repeats, number, f"{label} mj_step")
     experiment = measure(f"{label} 3 s run", lambda: run(scenario), experiment_repeats, 1)
     rebuilt = measure(f"{label} build", lambda: build(scenario), repeats, 1)
     kernel, reference = kinematics_timings(plant, points, repeats, number)

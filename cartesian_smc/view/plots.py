@@ -9,6 +9,8 @@ processes, and in Jupyter, where a returned Figure shows inline.
 
 from __future__ import annotations
 
+import textwrap
+
 import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
@@ -150,15 +152,18 @@ def timing_figure(timings, title: str, reference=None):
     timings = timings[::-1]
     medians = [t.median for t in timings]
     spread = [[t.median - t.q1 for t in timings], [t.q3 - t.median for t in timings]]
-    ax.barh([t.name for t in timings], medians, xerr=spread, color="#1f77b4", capsize=3)
-    for y, t in enumerate(timings):
+    rows = np.arange(len(timings))  # positions, not names: two bars may share a name
+    ax.barh(rows, medians, xerr=spread, color="#1f77b4", capsize=3)
+    ax.set_yticks(rows, [t.name for t in timings])
+    ax.set_ylim(-0.6, len(timings) - 0.4)
+    for y, t in zip(rows, timings, strict=True):
         ax.text(t.q3 * 1.2, y, f"{t.median:.3g}", va="center", fontsize=8)
     if reference is not None:
         ax.axvline(reference[0], color="#d62728", lw=1, label=reference[1])
         ax.legend(loc="lower right", fontsize=8)
     ax.set_xscale("log")
     ax.set_xlabel("median time per call (µs, log scale); whiskers: quartiles")
-    ax.set_title(title, fontsize=10)
+    ax.set_title(textwrap.fill(title, 60), fontsize=10)  # within the axes, in characters
     ax.grid(axis="x", alpha=0.3, which="both")
     return fig
 
