@@ -13,7 +13,7 @@ import textwrap
 
 import numpy as np
 from matplotlib.figure import Figure
-from matplotlib.ticker import MaxNLocator
+from matplotlib.ticker import MaxNLocator, NullFormatter
 
 __all__ = [
     "tracking_figure",
@@ -162,6 +162,7 @@ def timing_figure(timings, title: str, reference=None):
         ax.axvline(reference[0], color="#d62728", lw=1, label=reference[1])
         ax.legend(loc="lower right", fontsize=8)
     ax.set_xscale("log")
+    ax.xaxis.set_minor_formatter(NullFormatter())  # the decades only: minor labels collide
     ax.set_xlabel("median time per call (µs, log scale); whiskers: quartiles")
     ax.set_title(textwrap.fill(title, 60), fontsize=10)  # within the axes, in characters
     ax.grid(axis="x", alpha=0.3, which="both")
