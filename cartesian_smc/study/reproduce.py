@@ -42,7 +42,6 @@ import threading
 import time
 from concurrent.futures import Future
 from contextlib import contextmanager
-from pathlib import Path
 
 from ..io.files import output_folder, write_text
 from ..io.lanes import Lanes
@@ -50,13 +49,13 @@ from ..io.processes import check_workers, result_of, worker_pool
 from .building import build, run_batch
 from .metrics import chattering, strict_json, summarize
 from .report import sliding_diagnostics
+from .reproduce_figures import draw, figure_jobs, sweep_figure
 from .reproduce_report import ReportInputs, render_report
 from .reproduce_runs import Runs
 from .reproduce_setup import (
     AMBIGUITIES,
     READINGS,
     RUNS,
-    TUNED_GAMMA_P,
     halved,
     kd_scenarios,
     scenarios,
@@ -179,81 +178,6 @@ def run_many(scenarios, workers: int = 2, pool=None):
     return results
 
 
-def _figure_jobs(out: Path, results: dict, fine: dict, reading: str, animations: bool) -> list:
-    """(path, kind, runs, title) of every drawing of one reading."""
-    r = {k: results[(k, reading)] for k in RUNS}
-    label = READINGS[reading]
-    jobs = [
-        (out / f"fig2_case1_{reading}.png", "tracking", [r["case1"]], f"Theorem 1, {label}"),
-        (out / f"fig3_case2_{reading}.png", "tracking", [r["case2"]], f"Theorem 2, {label}"),
-        (out / f"fig4_inputs_{reading}.png", "inputs", [r["case1"], r["case2"]], None),
-        (out / f"fig5_tbg_{reading}.png", "tracking", [r["tbg"]], f"TBG, {label}"),
-        (out / f"fig5_tbg_tuned_{reading}.png", "tracking", [r["tbg_tuned"]],
-         f"TBG, γ_p = {TUNED_GAMMA_P['tbg']:g}, {label}"),
-        (out / f"fig4_inputs_tuned_{reading}.png", "inputs",
-         [r["case2_tuned"], r["tbg_tuned"]], None),
-        (out / f"paths_{reading}.png", "paths", [r["case1"], r["case2"], r["tbg"]], None),
-        (out / f"ripple_{reading}.png", "ripple",
-         [r["case2_tuned"], fine[("case2_tuned", reading)], r["tbg_tuned"],
-          fine[("tbg_tuned", reading)]],
-         f"Torque ripple above the cut-off over the last 0.25 s, at dt and dt/2: {label}"),
-    ]
-    if animations:
-        jobs += [(out / f"{k}_{reading}.html", "animation", [r[k]], None) for k in RUNS]
-        jobs.append(
-            (out / f"case2_vs_case1_{reading}.html", "animation", [r["case2"], r["case1"]], None)
-        )
-    return jobs
-
-
-def _sweep_figures(job):
-    """A study's figure of the error against one field (runs in a worker process)."""
-    from .sweep import sweep_figures
-
-    frame, folder, field = job
-    return sweep_figures(frame, [field], folder)
-
-
-def _draw(job):
-    """Draw and save one figure or animation (runs in a worker process).
-
-    Returns the path written and the seconds it took.
-    """
-    from ..view import plots
-
-    start = time.perf_counter()
-    path, kind, runs, title = job
-    if kind == "animation":
-        from ..view.result_view import ResultView
-
-        ghost = runs[1] if len(runs) > 1 else None
-        return ResultView(runs[0], ghost=ghost).write_html(path), time.perf_counter() - start
-    if kind == "tracking":
-        fig = plots.tracking_figure(runs[0], title)
-    elif kind == "inputs":
-        fig = plots.inputs_figure(runs)
-    elif kind == "ripple":
-        fig = plots.ripple_figure([_ripple_traces(runs[k : k + 2]) for k in (0, 2)], title)
-    elif kind == "kd":
-        fig = plots.kd_gamma_p_figure(runs[0], READINGS)
-    else:
-        fig = plots.path_figure(runs)
-    return plots.save(fig, path), time.perf_counter() - start
-
-
-def _ripple_traces(pair, seconds: float = 0.25):
-    """(label, traces) of a run at dt and at dt/2: the ripple over the last ``seconds`` s."""
-    from .metrics import ripple_cutoff, ripple_signal
-
-    traces = []
-    for r in pair:
-        last = r.t >= r.t[-1] - seconds
-        high = ripple_signal(r.t, r.u, ripple_cutoff(r))[last]
-        traces.append((r.t[last], high, f"dt = {(r.t[1] - r.t[0]) * 1e3:g} ms"))
-    name = pair[0].scenario.get("name") or pair[0].controller
-    return name, traces
-
-
 def reproduce(
     out,
     *,
@@ -331,9 +255,9 @@ def reproduce(
 
         # The drawings go to the pool before the runs still waiting; this process goes on.
         drawing_start = time.perf_counter()
-        jobs = [j for g in READINGS for j in _figure_jobs(out, results, fine, g, animations)]
+        jobs = [j for g in READINGS for j in figure_jobs(out, results, fine, g, animations)]
         log(f"drawing {len(jobs)} figures and animations (alongside what follows) ...")
-        drawings = _submit(_lane(lanes, DRAWINGS), _draw, jobs)
+        drawings = _submit(_lane(lanes, DRAWINGS), draw, jobs)
         for (name, reading), result in results.items():
             written.append(result.save(out / f"{name}_{reading}.npz"))
         for (name, reading), r in results.items():
@@ -354,10 +278,10 @@ def reproduce(
             uniform = frame[frame["param_error"].notna() & ~frame["name"].str.startswith("seeds")]
             gamma_p = frame[frame["name"].str.startswith("γ_p")]
             drawn = _lane(lanes, DRAWINGS)
-            figures = _submit(drawn, _sweep_figures, [(uniform, out / "studies", "param_error"),
+            figures = _submit(drawn, sweep_figure, [(uniform, out / "studies", "param_error"),
                                                       (gamma_p, out / "studies", "gamma_p")])
             inputs.kd_rows = kd_rows(kd, dict(zip(kd, runs.results(kd_keys), strict=True)))
-            drawings += _submit(drawn, _draw, [(out / "studies" / "kd_gamma_p.png", "kd",
+            drawings += _submit(drawn, draw, [(out / "studies" / "kd_gamma_p.png", "kd",
                                                 [inputs.kd_rows], None)])
             timing["kd_study_done_s"] = time.perf_counter() - start
             timing["benchmark_s"] = result_of(benchmark)
