@@ -195,9 +195,7 @@ class _SlidingLaw:
         failures = {}
         for b in np.flatnonzero(info[:, 0]).tolist():
             status, value = info[b]
-            if status == ORIENTATION:
-                failures[b] = OrientationSingularityError(value, MAX_ROTATION_ANGLE)
-            elif status == PLANT_ORIENTATION:  # the true robot's, measured at a stage
+            if status in (ORIENTATION, PLANT_ORIENTATION):  # the estimate's, or the plant's
                 failures[b] = OrientationSingularityError(value, MAX_ROTATION_ANGLE)
             else:
                 J_b = self._estimates[b]._jacobian(Q[b]) if J is None else J[b]

@@ -99,7 +99,7 @@ def loop(plants, controllers, failed=None, law=None):
         (nq + n + n_z,) and so on.
     """
     nq, n = plants[0].nq, plants[0].n
-    law = law or law_of(controllers)
+    law = law if law is not None else law_of(controllers)
     failed = {} if failed is None else failed
     if len(plants) == 1:
         measure, aba = plants[0]._position_jacobian, plants[0]._aba  # WORLD, as a batch's
