@@ -35,6 +35,31 @@ def test_saturation_never_exceeds_the_urdf_limits():
     assert np.abs(run(scenario.replace(saturate=False)).u).max() > 1000
 
 
+def test_saturated_sliding_laws_take_their_compiled_stages(monkeypatch):
+    """Case 2 and the TBG under saturation alone step through the compiled stages, u clipped
+    before ABA and recorded clipped: the Python loop's run to rounding (1e-12 N·m, 1e-15 m
+    measured), alone as in a batch, bit for bit."""
+    import cartesian_smc.sim.realistic as realistic
+    import cartesian_smc.sim.steppers as steppers
+    from cartesian_smc.study import run_batch
+
+    gains = {"K_d": (800.0, 320.0), "alpha": (200.0, 200.0)}  # joint 2 asks for 140 N·m
+    scenarios = [paper_experiments()[c].replace(gains=gains, saturate=True, **SHORT)
+                 for c in ("case2", "tbg")]
+    calls = []
+    monkeypatch.setattr(realistic, "staged", lambda *a, **k: calls.append(k["limit"])
+                        or steppers.staged(*a, **k))
+    batched = run_batch(scenarios + [scenarios[0].replace(name="again")])
+    assert [np.atleast_2d(limit)[0].tolist() for limit in calls] == [[200.0, 100.0]] * 2
+    monkeypatch.setattr(realistic, "_saturated_only", lambda conditions: False)
+    for scenario, fast in zip(scenarios, batched, strict=False):
+        loop = run(scenario)
+        assert np.abs(loop.u).max(axis=0)[1] == pytest.approx(100.0)  # it saturates
+        np.testing.assert_allclose(fast.u, loop.u, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(fast.q, loop.q, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(batched[2].u, batched[0].u)
+
+
 @pytest.mark.parametrize("controller", ["case1", "case2"])
 def test_digital_controller_approaches_the_continuous_one(controller):
     """Halving the control period halves the deviation (first order, ratios 1.9-2.0 measured)."""

@@ -18,6 +18,10 @@ change, joint friction); a single run is a batch of one.  Per run and step:
   gives q̈;
 * the recorded x, ẋ are the true ones at the step's start.
 
+Under saturation alone a law with compiled stages (Case 2's, the TBG's) is
+stepped by :func:`~cartesian_smc.sim.steppers.staged`, u clipped at the limits
+before ABA and recorded clipped: the same loop, to rounding.
+
 Each run keeps its own noise generator and held control (:class:`RunConditions`)
 from step to step, whichever runs share its batch, so that a run gives the
 same numbers alone and in a batch.  The runs of one batch share their control
@@ -26,12 +30,15 @@ timing (:func:`timing`).
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
+from ..control.protocol import n_state
 from ..model.tasks import TaskRows
 from ..numerics.integrators import rk4_step
 from .conditions import Plant
-from .steppers import PlantDynamics, law_of, note, one_row, plus_of
+from .steppers import PlantDynamics, law_of, note, one_row, plus_of, staged
 
 __all__ = ["RunConditions", "stepper", "timing"]
 
@@ -110,6 +117,11 @@ class _Plants:
                                     PlantDynamics(robots))
         return self._cache[key]
 
+    @property
+    def limit(self):
+        """The rows' effort limits ((n,) for a single run, else (B, n)), or None."""
+        return self._limit
+
     def applied(self, U):
         """The torques the actuators deliver: U clipped at the effort limits where saturating."""
         return U if self._limit is None else np.clip(U, -self._limit, self._limit)
@@ -139,11 +151,16 @@ def stepper(dt: float, runs):
         batch (indices into ``runs``).
     """
     ratio = timing(runs[0].conditions, dt)
+    saturated_only = all(_saturated_only(r.conditions) for r in runs)
 
     def build(plants, controllers, failed, rows):
         members = [runs[row] for row in rows]
         true = _Plants(members)
         law = law_of(controllers)
+        stages = law.stages(plants) if saturated_only and hasattr(law, "stages") else None
+        if stages is not None:  # the ideal loop's compiled stages, u clipped before ABA
+            width = plants[0].nq + plants[0].n + n_state(controllers[0])
+            return staged(stages, plants, width, dt, failed, limit=true.limit)
         plus = plus_of(plants)
         single = len(members) == 1
         nq, n = plants[0].nq, plants[0].n
@@ -247,6 +264,11 @@ def stepper(dt: float, runs):
         return (step, sample) if not single else one_row(step, sample, failed, plants[0])
 
     return build
+
+
+def _saturated_only(conditions) -> bool:
+    """Whether saturation is a run's only condition (then a law's compiled stages serve)."""
+    return conditions.saturate and replace(conditions, saturate=False).ideal
 
 
 def _stack(pairs, single: bool):

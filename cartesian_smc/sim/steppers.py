@@ -210,7 +210,7 @@ def plus_of(plants):
     return plus
 
 
-def staged(stages, plants, width, h, failed):
+def staged(stages, plants, width, h, failed, limit=None):
     """``(step, sample)`` of RK4 whose stages are compiled calls, Pinocchio's ABA between them.
 
     ``stages(stage, t, h, S, work, out) -> failed`` is a law's compiled stage
@@ -224,7 +224,9 @@ def staged(stages, plants, width, h, failed):
     stages' states and the step's sum are
     :func:`~cartesian_smc.numerics.integrators.rk4_step`'s.  A batch of one is
     stepped by the same calls (the four stages written out: a loop over them
-    costs a batch of one more than its arithmetic).
+    costs a batch of one more than its arithmetic).  With ``limit`` (the effort
+    limits, (n,) or (B, n)) each stage's u is clipped at ±limit before ABA and
+    recorded so: saturated actuators (:mod:`cartesian_smc.sim.realistic`).
     """
     B, n, m = len(plants), plants[0].n, plants[0].m
     work, (_, Q, V, U, A, info) = stage_buffer(B, width, n)
@@ -234,6 +236,10 @@ def staged(stages, plants, width, h, failed):
     def stage(number, t, S, out):
         if stages(number, t, h, S, work, out):
             note(failed, stages.failures(Q, info))
+        if limit is not None:  # the torque the actuators deliver, and the one recorded
+            np.clip(U, -limit, limit, out=U)
+            if number == 0:
+                out[:, 2 * m :] = U
 
     def step(k, t, S):
         out = np.empty(shape)

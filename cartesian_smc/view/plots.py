@@ -339,9 +339,22 @@ def kd_gamma_p_figure(rows, readings):
 
 
 def save(fig, path):
-    """Save a figure atomically as PNG and close it; return the path."""
+    """Save a figure atomically as PNG (110 dpi) and close it; return the path.
+
+    The figure is laid out once (its constrained layout, if it has one) and
+    drawn once: ``savefig`` would lay it out and draw it twice (a pass without
+    rendering to place the decorations, then the real one), for the same pixels.
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
     from ..io.files import atomic_path
 
+    fig.set_dpi(110)
+    canvas = FigureCanvasAgg(fig)
+    engine = fig.get_layout_engine()
+    if engine is not None:
+        engine.execute(fig)
+        fig.set_layout_engine("none")
     with atomic_path(path, suffix=".png") as tmp:
-        fig.savefig(tmp, dpi=110, format="png")
+        canvas.print_png(tmp)
     return path
