@@ -98,6 +98,9 @@ class _Plants:
             if all(lim is None for lim in limits)
             else self._rows([np.full(n, np.inf) if lim is None else lim for lim in limits])
         )
+        self._low = None if self._limit is None else -self._limit
+        # no payload in any run: the true robots never change (one entry, no look-up per step)
+        self._fixed = all(r.plant.loaded is r.plant.robot for r in runs)
         friction = any(p._friction for p in plants)
         self._viscous = self._rows([p.viscous for p in plants]) if friction else None
         self._coulomb = self._rows([p.coulomb for p in plants]) if friction else None
@@ -107,6 +110,8 @@ class _Plants:
 
     def at(self, t: float):
         """(measure, aba) of the true robots in effect at time t (s)."""
+        if self._fixed and self._cache:
+            return next(iter(self._cache.values()))
         robots = [r.plant.at(t) for r in self._runs]
         key = tuple(id(r) for r in robots)
         if key not in self._cache:
@@ -124,7 +129,7 @@ class _Plants:
 
     def applied(self, U):
         """The torques the actuators deliver: U clipped at the effort limits where saturating."""
-        return U if self._limit is None else np.clip(U, -self._limit, self._limit)
+        return U if self._limit is None else np.clip(U, self._low, self._limit)
 
     def net(self, U, V):
         """U minus the joint friction F_v q̇ + F_c sgn(q̇), where there is friction."""
@@ -164,7 +169,7 @@ def stepper(dt: float, runs):
         plus = plus_of(plants)
         single = len(members) == 1
         nq, n = plants[0].nq, plants[0].n
-        noisy_rows = [r.noisy for r in members]
+        noisy_rows = any(r.noisy for r in members)
         # without position noise the first stage measures at q itself: that is the truth
         exact_q = not any(r.conditions.noise_q > 0 for r in members)
         integrates = nq != n  # continuous joints: q ⊕ n_q by Pinocchio's integrate
@@ -175,7 +180,7 @@ def stepper(dt: float, runs):
 
         def noise():
             """(N_q, N_v) of the rows for one sample; zero without noise (no draw)."""
-            if not any(noisy_rows):
+            if not noisy_rows:
                 return 0.0, 0.0
             draws = [r.draw() for r in members]
             return _stack(draws, single)
@@ -203,7 +208,8 @@ def stepper(dt: float, runs):
 
         def control(measure, t, S, noise_q, noise_v):
             """(U applied, Ż, (X_m, J_m)) from the noisy measurement of the states S."""
-            Q_m, V_m = noisy(S[..., :nq], noise_q), S[..., nq : nq + n] + noise_v
+            V = S[..., nq : nq + n]
+            Q_m, V_m = noisy(S[..., :nq], noise_q), V + noise_v if noisy_rows else V
             X_m, J_m = measured(measure, Q_m)
             U, Zdot, failures = law(t, Q_m, V_m, X_m, np.matvec(J_m, V_m), S[..., nq + n :])
             note(failed, failures)
