@@ -38,7 +38,8 @@ def test_saturation_never_exceeds_the_urdf_limits():
 def test_saturated_sliding_laws_take_their_compiled_stages(monkeypatch):
     """Case 2 and the TBG under saturation alone step through the compiled stages, u clipped
     before ABA and recorded clipped: the Python loop's run to rounding (1e-12 N·m, 1e-15 m
-    measured), alone as in a batch, bit for bit."""
+    measured), alone as in a batch, bit for bit (a run under other conditions of the same
+    timing takes a batch of its own)."""
     import cartesian_smc.sim.realistic as realistic
     import cartesian_smc.sim.steppers as steppers
     from cartesian_smc.study import run_batch
@@ -49,9 +50,11 @@ def test_saturated_sliding_laws_take_their_compiled_stages(monkeypatch):
     calls = []
     monkeypatch.setattr(realistic, "staged", lambda *a, **k: calls.append(k["limit"])
                         or steppers.staged(*a, **k))
-    batched = run_batch(scenarios + [scenarios[0].replace(name="again")])
+    noisy = scenarios[0].replace(noise_q=1e-4)  # beside it, in a batch of its own
+    batched = run_batch(scenarios + [scenarios[0].replace(name="again"), noisy])
     assert [np.atleast_2d(limit)[0].tolist() for limit in calls] == [[200.0, 100.0]] * 2
-    monkeypatch.setattr(realistic, "_saturated_only", lambda conditions: False)
+    np.testing.assert_array_equal(run(scenarios[0]).u, batched[0].u)
+    monkeypatch.setattr(realistic, "saturated_only", lambda conditions: False)
     for scenario, fast in zip(scenarios, batched, strict=False):
         loop = run(scenario)
         assert np.abs(loop.u).max(axis=0)[1] == pytest.approx(100.0)  # it saturates

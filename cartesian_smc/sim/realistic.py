@@ -40,7 +40,7 @@ from ..numerics.integrators import rk4_step
 from .conditions import Plant
 from .steppers import PlantDynamics, law_of, note, one_row, plus_of, staged
 
-__all__ = ["RunConditions", "stepper", "timing"]
+__all__ = ["RunConditions", "stepper", "timing", "saturated_only"]
 
 
 def timing(conditions, dt: float):
@@ -156,13 +156,13 @@ def stepper(dt: float, runs):
         batch (indices into ``runs``).
     """
     ratio = timing(runs[0].conditions, dt)
-    saturated_only = all(_saturated_only(r.conditions) for r in runs)
+    compiled = all(saturated_only(r.conditions) for r in runs)
 
     def build(plants, controllers, failed, rows):
         members = [runs[row] for row in rows]
         true = _Plants(members)
         law = law_of(controllers)
-        stages = law.stages(plants) if saturated_only and hasattr(law, "stages") else None
+        stages = law.stages(plants) if compiled and hasattr(law, "stages") else None
         if stages is not None:  # the ideal loop's compiled stages, u clipped before ABA
             width = plants[0].nq + plants[0].n + n_state(controllers[0])
             return staged(stages, plants, width, dt, failed, limit=true.limit)
@@ -272,8 +272,13 @@ def stepper(dt: float, runs):
     return build
 
 
-def _saturated_only(conditions) -> bool:
-    """Whether saturation is a run's only condition (then a law's compiled stages serve)."""
+def saturated_only(conditions) -> bool:
+    """Whether saturation is a run's only condition (then a law's compiled stages serve).
+
+    Runs share a batch only when this agrees
+    (:func:`~cartesian_smc.sim.simulator.simulate_many`), so that a run takes the
+    same path alone and in any batch.
+    """
     return conditions.saturate and replace(conditions, saturate=False).ideal
 
 

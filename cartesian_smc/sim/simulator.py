@@ -227,7 +227,10 @@ def simulate_many(
         Realistic conditions per run (default: none, the paper's ideal loop).
         Runs share a batch when they share a controller class and dimensions
         (:func:`~cartesian_smc.sim.rollouts.batch_group`) and, under realistic
-        conditions, their control timing (:func:`~cartesian_smc.sim.realistic.timing`).
+        conditions, their control timing (:func:`~cartesian_smc.sim.realistic.timing`) and
+        whether saturation is their only condition
+        (:func:`~cartesian_smc.sim.realistic.saturated_only`: those take a law's compiled
+        stages, so a run's path does not depend on its batch).
 
     Returns
     -------
@@ -252,7 +255,8 @@ def simulate_many(
         try:
             q0, v0 = _initial(r.plant, r.controller, r.trajectory, r.q0, r.v0)
             state = None if c.ideal else realistic.RunConditions(r.plant, c)
-            kind = "ideal" if c.ideal else ("realistic", realistic.timing(c, dt))
+            kind = "ideal" if c.ideal else (
+                "realistic", realistic.timing(c, dt), realistic.saturated_only(c))
         except ValueError as exc:
             outcomes[i] = exc
             continue

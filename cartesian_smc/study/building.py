@@ -147,7 +147,8 @@ def run_batch(scenarios, batch_size: int = 64, *, with_plants: bool = False) -> 
     :class:`~cartesian_smc.errors.SimulationError` with its partial result, a
     refused setting, an unreachable path).  Scenarios share a batch when they
     share the step, the length, the controller class and the dimensions, and
-    (under realistic conditions) the control timing; a batch's rows give the
+    (under realistic conditions) the control timing and whether saturation is the only
+    condition; a batch's rows give the
     numbers of the unbatched runs (``tests/test_rollouts.py``).  With
     ``with_plants``, each outcome comes as ``(outcome, plant)``, the true robot it
     ran on (None for a scenario that could not be built).
