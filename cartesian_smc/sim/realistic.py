@@ -18,6 +18,10 @@ change, joint friction); a single run is a batch of one.  Per run and step:
   gives q̈;
 * the recorded x, ẋ are the true ones at the step's start.
 
+Under saturation alone a law with compiled stages (Case 2's, the TBG's) is
+stepped by :func:`~cartesian_smc.sim.steppers.staged`, u clipped at the limits
+before ABA and recorded clipped: the same loop, to rounding.
+
 Each run keeps its own noise generator and held control (:class:`RunConditions`)
 from step to step, whichever runs share its batch, so that a run gives the
 same numbers alone and in a batch.  The runs of one batch share their control
@@ -26,14 +30,17 @@ timing (:func:`timing`).
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
+from ..control.protocol import n_state
 from ..model.tasks import TaskRows
 from ..numerics.integrators import rk4_step
 from .conditions import Plant
-from .steppers import PlantDynamics, law_of, note, one_row, plus_of
+from .steppers import PlantDynamics, law_of, note, one_row, plus_of, staged
 
-__all__ = ["RunConditions", "stepper", "timing"]
+__all__ = ["RunConditions", "stepper", "timing", "saturated_only"]
 
 
 def timing(conditions, dt: float):
@@ -91,6 +98,9 @@ class _Plants:
             if all(lim is None for lim in limits)
             else self._rows([np.full(n, np.inf) if lim is None else lim for lim in limits])
         )
+        self._low = None if self._limit is None else -self._limit
+        # no payload in any run: the true robots never change (one entry, no look-up per step)
+        self._fixed = all(r.plant.loaded is r.plant.robot for r in runs)
         friction = any(p._friction for p in plants)
         self._viscous = self._rows([p.viscous for p in plants]) if friction else None
         self._coulomb = self._rows([p.coulomb for p in plants]) if friction else None
@@ -100,6 +110,8 @@ class _Plants:
 
     def at(self, t: float):
         """(measure, aba) of the true robots in effect at time t (s)."""
+        if self._fixed and self._cache:
+            return next(iter(self._cache.values()))
         robots = [r.plant.at(t) for r in self._runs]
         key = tuple(id(r) for r in robots)
         if key not in self._cache:
@@ -110,9 +122,14 @@ class _Plants:
                                     PlantDynamics(robots))
         return self._cache[key]
 
+    @property
+    def limit(self):
+        """The rows' effort limits ((n,) for a single run, else (B, n)), or None."""
+        return self._limit
+
     def applied(self, U):
         """The torques the actuators deliver: U clipped at the effort limits where saturating."""
-        return U if self._limit is None else np.clip(U, -self._limit, self._limit)
+        return U if self._limit is None else np.clip(U, self._low, self._limit)
 
     def net(self, U, V):
         """U minus the joint friction F_v q̇ + F_c sgn(q̇), where there is friction."""
@@ -139,15 +156,20 @@ def stepper(dt: float, runs):
         batch (indices into ``runs``).
     """
     ratio = timing(runs[0].conditions, dt)
+    compiled = all(saturated_only(r.conditions) for r in runs)
 
     def build(plants, controllers, failed, rows):
         members = [runs[row] for row in rows]
         true = _Plants(members)
         law = law_of(controllers)
+        stages = law.stages(plants) if compiled and hasattr(law, "stages") else None
+        if stages is not None:  # the ideal loop's compiled stages, u clipped before ABA
+            width = plants[0].nq + plants[0].n + n_state(controllers[0])
+            return staged(stages, plants, width, dt, failed, limit=true.limit)
         plus = plus_of(plants)
         single = len(members) == 1
         nq, n = plants[0].nq, plants[0].n
-        noisy_rows = [r.noisy for r in members]
+        noisy_rows = any(r.noisy for r in members)
         # without position noise the first stage measures at q itself: that is the truth
         exact_q = not any(r.conditions.noise_q > 0 for r in members)
         integrates = nq != n  # continuous joints: q ⊕ n_q by Pinocchio's integrate
@@ -158,7 +180,7 @@ def stepper(dt: float, runs):
 
         def noise():
             """(N_q, N_v) of the rows for one sample; zero without noise (no draw)."""
-            if not any(noisy_rows):
+            if not noisy_rows:
                 return 0.0, 0.0
             draws = [r.draw() for r in members]
             return _stack(draws, single)
@@ -186,7 +208,8 @@ def stepper(dt: float, runs):
 
         def control(measure, t, S, noise_q, noise_v):
             """(U applied, Ż, (X_m, J_m)) from the noisy measurement of the states S."""
-            Q_m, V_m = noisy(S[..., :nq], noise_q), S[..., nq : nq + n] + noise_v
+            V = S[..., nq : nq + n]
+            Q_m, V_m = noisy(S[..., :nq], noise_q), V + noise_v if noisy_rows else V
             X_m, J_m = measured(measure, Q_m)
             U, Zdot, failures = law(t, Q_m, V_m, X_m, np.matvec(J_m, V_m), S[..., nq + n :])
             note(failed, failures)
@@ -247,6 +270,16 @@ def stepper(dt: float, runs):
         return (step, sample) if not single else one_row(step, sample, failed, plants[0])
 
     return build
+
+
+def saturated_only(conditions) -> bool:
+    """Whether saturation is a run's only condition (then a law's compiled stages serve).
+
+    Runs share a batch only when this agrees
+    (:func:`~cartesian_smc.sim.simulator.simulate_many`), so that a run takes the
+    same path alone and in any batch.
+    """
+    return conditions.saturate and replace(conditions, saturate=False).ideal
 
 
 def _stack(pairs, single: bool):
