@@ -57,15 +57,20 @@ UNDECIDED = 4.0
 
 
 @njit(inline="always")
-def _row_surface(t, x, xdot, z, x_d, xdot_d, alpha, kappa, S_e):
-    """S_e = S_x − S_d of eq. (13) for one row into ``S_e`` (m,); 0 at t = 0."""
+def _row_surface(t, x, xdot, z, x_d, xdot_d, r, alpha, a, kappa, S_e):
+    """S_e = S_x − S_d of eq. (13) for one row into ``S_e`` (m,); 0 at t = 0.
+
+    The references are row r of x_d, xdot_d and row a of alpha (indices, not
+    views: a view costs two atomic reference counts per row).
+    """
     m = x.shape[0]
     if t == 0.0:  # S_e(t₀) = S_x(t₀) − S_x(t₀) = 0 by construction, exactly
         S_e[:] = 0.0
         return
     decay = math.exp(-kappa * t)
     for i in range(m):
-        S_x = (xdot[i] - xdot_d[i]) + alpha[i] * (x[i] - x_d[i])  # (13): S_x = Δẋ + α₂Δx
+        # (13): S_x = Δẋ + α₂Δx
+        S_x = (xdot[i] - xdot_d[r, i]) + alpha[a, i] * (x[i] - x_d[r, i])
         S_e[i] = S_x - z[m + i] * decay  # (13): S_e = S_x − S_x(t₀) e^{−κt}
 
 
@@ -88,50 +93,52 @@ def surfaces(t, X, Xdot, Z, x_d, xdot_d, alpha, kappa):
     """
     out = np.empty(X.shape)
     for r in range(X.shape[0]):
-        _row_surface(t[r], X[r], Xdot[r], Z[r], x_d[r], xdot_d[r], alpha[r], kappa[r], out[r])
+        _row_surface(t[r], X[r], Xdot[r], Z[r], x_d, xdot_d, r, alpha, r, kappa[r], out[r])
     return out
 
 
 @njit
 def _lu_scratch(n, m):
-    """Scratch of :func:`_row_law`: Ĵ's LU factors, pivots, two vectors and the estimate's x̂."""
+    """Scratch of :func:`_row_law` (Ĵ's LU factors, pivots, two vectors) and the estimate's x̂."""
     return np.empty((n, n)), np.empty(n, dtype=np.int64), np.empty(n), np.empty(n), np.empty(m)
 
 
 @njit(inline="always")
-def _row_law(b, t, q, x, xdot, z, x_d, xdot_d, alpha, g, square, layout, work, lu, zdot, S_e,
-             X_r, v_r, J, info):
-    """One row's σ̇ (into zdot (2m,)), S_e, Ẋ_r2, Ĵ and q̇_r = Ĵ⁻¹ Ẋ_r2 (eqs. 12–14).
+def _row_law(t, x, xdot, z, x_d, xdot_d, r, alpha, a, gains, b, square, angle, max_angle, LU,
+             piv, u, sign, zdot, S_e, X_r, v_r, J, info):
+    """Row b's σ̇ (into zdot (2m,)), S_e, Ẋ_r2 and q̇_r = Ĵ⁻¹ Ẋ_r2 (eqs. 12–14).
 
-    ``g`` is the row's (γ_p (m entries), κ, the sign's width, rcond_min),
-    ``layout`` and ``work`` the estimates' task arrays and scratch, ``lu``
-    :func:`_lu_scratch`'s.  ``info`` (2,) gets (status, value): DONE and Ĵ's
-    rcond, SINGULAR and its rcond, or ORIENTATION and the rotation angle.
-    v_r is NaN where refused or not ``square``.
+    The references are :func:`_row_surface`'s (rows r and a), the gains
+    gains[b] = (γ_p (m entries), κ, the sign's width, rcond_min); J
+    holds Ĵ and ``angle`` its rotation angle, from the estimate's
+    :func:`~cartesian_smc.numerics.kernels.tasks.row_task` (the caller's: a
+    tuple of arrays passed on to an inlined function costs two atomic
+    reference counts per array), refused beyond ``max_angle``; LU, piv, u,
+    sign are :func:`_lu_scratch`'s.  info[b] gets (status, value): DONE
+    and Ĵ's rcond, SINGULAR and its rcond, or ORIENTATION and the rotation
+    angle.  v_r is NaN where refused or not ``square``.
     """
     m = x.shape[0]
-    LU, piv, u, sign, x_hat = lu
-    _row_surface(t, x, xdot, z, x_d, xdot_d, alpha, g[m], S_e)
-    width = g[m + 1]
+    _row_surface(t, x, xdot, z, x_d, xdot_d, r, alpha, a, gains[b, m], S_e)
+    width = gains[b, m + 1]
     for i in range(m):
         s = S_e[i]
         zdot[i] = np.sign(s) if width == 0.0 else math.tanh(s / width)  # (13): σ̇
         zdot[m + i] = 0.0  # Ṡ_x(t₀) = 0
         # (13): Ẋ_r2 = ẋ_d − α₂Δx + S_d − γ_p σ, which is ẋ − S_e − γ_p σ since
         # S_e = ẋ − ẋ_d + α₂Δx − S_d
-        X_r[i] = xdot[i] - s - g[i] * z[i]
+        X_r[i] = xdot[i] - s - gains[b, i] * z[i]
     v_r[:] = np.nan
-    angle = row_task(b, q, layout, work, x_hat, J)
-    info[0], info[1] = DONE, angle
-    if not angle <= layout[5]:
-        info[0] = ORIENTATION
+    info[b, 0], info[b, 1] = DONE, angle
+    if not angle <= max_angle:
+        info[b, 0] = ORIENTATION
         return
     if not square:
         return
-    rcond = row_factor(J, LU, piv, u, sign, g[m + 2])
-    info[1] = rcond
-    if not rcond >= g[m + 2]:
-        info[0] = SINGULAR
+    rcond = row_factor(J, LU, piv, u, sign, gains[b, m + 2])
+    info[b, 1] = rcond
+    if not rcond >= gains[b, m + 2]:
+        info[b, 0] = SINGULAR
         return
     row_solve(LU, piv, X_r, v_r)  # (12), (14): q̇_r = Ĵ⁻¹ Ẋ_r2
 
@@ -196,17 +203,18 @@ def _row_reference(q, J, X_r, rcond_min, null, general, v_r, info):
 
 
 @njit(inline="always")
-def _row_damping(minus_K_d, full, v, v_r, u):
-    """(17): u = −K_d2 Ŝ_r2 with Ŝ_r2 = q̇ − q̇_r (12), −K_d2 (n, n) full or its diagonal."""
+def _row_damping(minus_K_d, b, full, v, v_r, u):
+    """(17): u = −K_d2 Ŝ_r2 with Ŝ_r2 = q̇ − q̇_r (12), −K_d2 = minus_K_d[b] (n, n) full or its
+    diagonal."""
     n = v.shape[0]
     for i in range(n):
         if full:
             s = 0.0
             for j in range(n):
-                s += minus_K_d[i, j] * (v[j] - v_r[j])
+                s += minus_K_d[b, i, j] * (v[j] - v_r[j])
             u[i] = s
         else:
-            u[i] = minus_K_d[i, i] * (v[i] - v_r[i])
+            u[i] = minus_K_d[b, i, i] * (v[i] - v_r[i])
 
 
 @njit
@@ -214,7 +222,7 @@ def damping_rows(minus_K_d, full, V, V_r):
     """(17) of every row: U (B, n) from −K_d2 (B, n, n), q̇ and q̇_r (B, n)."""
     U = np.empty(V.shape)
     for b in range(V.shape[0]):
-        _row_damping(minus_K_d[b], full, V[b], V_r[b], U[b])
+        _row_damping(minus_K_d, b, full, V[b], V_r[b], U[b])
     return U
 
 
@@ -268,14 +276,16 @@ def sliding_law(t, Q, V, X, Xdot, Z, x_d, xdot_d, alpha, gains, minus_K_d, full,
     U = out[e[3] : e[4]].reshape((B, n))
     J = out[e[4] : e[5]].reshape((B, m, n))
     info = out[e[5] :].reshape((B, 2))
-    work, lu = scratch(layout[4].shape[1], n), _lu_scratch(n, m)
+    work = scratch(layout[4].shape[1], n)
+    LU, piv, u, sign, x_hat = _lu_scratch(n, m)
     for b in range(B):
         r = b if x_d.shape[0] > 1 else 0
         a = b if alpha.shape[0] > 1 else 0
-        _row_law(b, t, Q[b], X[b], Xdot[b], Z[b], x_d[r], xdot_d[r], alpha[a], gains[b], square,
-                 layout, work, lu, Zdot[b], S_e[b], X_r[b], V_r[b], J[b], info[b])
+        angle = row_task(b, Q[b], layout, work, x_hat, J[b])
+        _row_law(t, X[b], Xdot[b], Z[b], x_d, xdot_d, r, alpha, a, gains, b, square, angle,
+                 layout[5], LU, piv, u, sign, Zdot[b], S_e[b], X_r[b], V_r[b], J[b], info)
         if square:
-            _row_damping(minus_K_d[b], full, V[b], V_r[b], U[b])
+            _row_damping(minus_K_d, b, full, V[b], V_r[b], U[b])
         else:
             U[b] = np.nan
     return out
@@ -326,7 +336,7 @@ def sliding_stage(stage, t, h, S, work, out, x_d, xdot_d, alpha, gains, minus_K_
     plant, layout = unpack(plant_ints, plant_floats, B), unpack(ints, floats, B)
     work_p = scratch(plant[4].shape[1], n)
     work_e = work_p if shared_scratch else scratch(layout[4].shape[1], n)
-    lu = _lu_scratch(n, m)
+    LU, piv, u_lu, sign, x_hat = _lu_scratch(n, m)
     if null is not None:
         general = _reference_scratch(n, m)
     row = np.empty(width + 2 * n + 6 * m + m * n)  # a row's vectors and J: one allocation
@@ -336,10 +346,10 @@ def sliding_stage(stage, t, h, S, work, out, x_d, xdot_d, alpha, gains, minus_K_
     S_e, X_r = row[e + 2 * m : e + 3 * m], row[e + 3 * m : e + 4 * m]
     zdot = row[e + 4 * m : e + 6 * m]
     J = row[e + 6 * m :].reshape((m, n))  # the plant's J, then (ẋ formed) the estimate's Ĵ
+    q, v, z = y[:n], y[n : 2 * n], y[2 * n :]  # views made once: each costs per row
     failed = 0
     for b in range(B):
         stage_state(stage, h, S, K, As, b, n, y)
-        q, v, z = y[:n], y[n : 2 * n], y[2 * n :]
         angle = row_task(b, q, plant, work_p, x, J)  # x = f(q) on the true robot
         for i in range(m):  # ẋ = J q̇
             s = 0.0
@@ -348,12 +358,13 @@ def sliding_stage(stage, t, h, S, work, out, x_d, xdot_d, alpha, gains, minus_K_
             xdot[i] = s
         r = b if x_d.shape[0] > 1 else 0
         a = b if alpha.shape[0] > 1 else 0
-        _row_law(b, t, q, x, xdot, z, x_d[r], xdot_d[r], alpha[a], gains[b], null is None,
-                 layout, work_e, lu, zdot, S_e, X_r, v_r, J, info[b])
+        angle_e = row_task(b, q, layout, work_e, x_hat, J)  # the estimate's Ĵ replaces J
+        _row_law(t, x, xdot, z, x_d, xdot_d, r, alpha, a, gains, b, null is None, angle_e,
+                 layout[5], LU, piv, u_lu, sign, zdot, S_e, X_r, v_r, J, info)
         if null is not None:  # (N3), or the damped inverse (compiled only for them)
             if info[b, 0] == DONE:
                 _row_reference(q, J, X_r, gains[b, m + 2], null[b], general, v_r, info[b])
-        _row_damping(minus_K_d[b], full, v, v_r, u)
+        _row_damping(minus_K_d, b, full, v, v_r, u)
         if not angle <= plant[5]:  # the plant's refusal is the row's (its x is NaN)
             info[b, 0], info[b, 1] = PLANT_ORIENTATION, angle
             u[:] = np.nan
