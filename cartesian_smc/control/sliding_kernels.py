@@ -202,7 +202,7 @@ def _row_reference(q, J, X_r, rcond_min, null, general, v_r, info):
     row_apply(WJT, chol, J, X_r, y, z, v_r)  # (N3): q̇_r = Ĵ^# Ẋ_r2 + N q̇₀
 
 
-@njit(inline="always")
+@njit
 def _row_damping(minus_K_d, b, full, v, v_r, u):
     """(17): u = −K_d2 Ŝ_r2 with Ŝ_r2 = q̇ − q̇_r (12), −K_d2 = minus_K_d[b] (n, n) full or its
     diagonal."""

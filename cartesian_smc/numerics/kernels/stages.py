@@ -62,7 +62,7 @@ def carve(work, B, width, n):
     )
 
 
-@njit(inline="always")
+@njit
 def stage_state(stage, h, S, K, A, b, n, y):
     """Row b's state y of ``stage`` (0–3) into ``y`` (width,); the previous stage's q̈ kept.
 
