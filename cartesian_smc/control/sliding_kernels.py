@@ -204,8 +204,11 @@ def _row_reference(q, J, X_r, rcond_min, null, general, v_r, info):
 
 @njit
 def _row_damping(minus_K_d, b, full, v, v_r, u):
-    """(17): u = −K_d2 Ŝ_r2 with Ŝ_r2 = q̇ − q̇_r (12), −K_d2 = minus_K_d[b] (n, n) full or its
-    diagonal."""
+    """(17): u = −K_d2 Ŝ_r2 with Ŝ_r2 = q̇ − q̇_r (12), −K_d2 = minus_K_d[b] (n, n) full or diagonal.
+
+    A call, not inlined: a small function's reference counts on its arrays are
+    pruned, an inlined one's cost two atomic counts per array and row.
+    """
     n = v.shape[0]
     for i in range(n):
         if full:

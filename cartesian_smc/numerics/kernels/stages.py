@@ -68,6 +68,8 @@ def stage_state(stage, h, S, K, A, b, n, y):
 
     The previous stage's accelerations, which ABA wrote into A after that
     stage's kernel, become the q̈ part of its derivative K[stage − 1] first.
+    A call, not inlined into the stage kernels: inlined, its four arrays
+    would cost two atomic reference counts each per row.
     """
     width = y.shape[0]
     if stage == 0:
