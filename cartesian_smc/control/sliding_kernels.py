@@ -111,12 +111,13 @@ def _row_law(t, x, xdot, z, x_d, xdot_d, r, alpha, a, gains, b, square, angle, m
     The references are :func:`_row_surface`'s (rows r and a), the gains
     gains[b] = (γ_p (m entries), κ, the sign's width, rcond_min); J
     holds Ĵ and ``angle`` its rotation angle, from the estimate's
-    :func:`~cartesian_smc.numerics.kernels.tasks.row_task` (the caller's: a
-    tuple of arrays passed on to an inlined function costs two atomic
-    reference counts per array), refused beyond ``max_angle``; LU, piv, u,
-    sign are :func:`_lu_scratch`'s.  info[b] gets (status, value): DONE
-    and Ĵ's rcond, SINGULAR and its rcond, or ORIENTATION and the rotation
-    angle.  v_r is NaN where refused or not ``square``.
+    :func:`~cartesian_smc.numerics.kernels.tasks.row_task` called by the
+    caller (its tuples of arrays passed on through an inlined function would
+    cost two atomic reference counts per array and row), refused beyond
+    ``max_angle``; LU, piv, u, sign are :func:`_lu_scratch`'s.  info[b] gets
+    (status, value): DONE and Ĵ's rcond, SINGULAR and its rcond, or
+    ORIENTATION and the rotation angle.  v_r is NaN where refused or not
+    ``square``.
     """
     m = x.shape[0]
     _row_surface(t, x, xdot, z, x_d, xdot_d, r, alpha, a, gains[b, m], S_e)
