@@ -62,12 +62,14 @@ def carve(work, B, width, n):
     )
 
 
-@njit(inline="always")
+@njit
 def stage_state(stage, h, S, K, A, b, n, y):
     """Row b's state y of ``stage`` (0–3) into ``y`` (width,); the previous stage's q̈ kept.
 
     The previous stage's accelerations, which ABA wrote into A after that
     stage's kernel, become the q̈ part of its derivative K[stage − 1] first.
+    A call, not inlined into the stage kernels: inlined, its four arrays
+    would cost two atomic reference counts each per row.
     """
     width = y.shape[0]
     if stage == 0:
