@@ -10,13 +10,16 @@ generalised inverse's row functions; the rows whose rank bound does not
 decide are decided by the SVD between the kernel and ABA.
 """
 
+import math
+
 import numpy as np
 import pinocchio as pin
 import pytest
 
-from cartesian_smc.control import SlidingModeCartesian, sliding
+from cartesian_smc.control import SlidingModeCartesian, TimeBaseGenerator, sliding
 from cartesian_smc.control.gain_rules import default_gains
 from cartesian_smc.control.sliding import _SlidingLaw
+from cartesian_smc.control.tbg import ConstantGain
 from cartesian_smc.errors import (
     OrientationSingularityError,
     SimulationError,
@@ -24,12 +27,13 @@ from cartesian_smc.errors import (
 )
 from cartesian_smc.io.result import Result
 from cartesian_smc.model import load_robot
+from cartesian_smc.numerics.batching import Shared, sample
 from cartesian_smc.numerics.kernels.generalised import factor_generalised
 from cartesian_smc.sim.rollouts import Run, simulate_batch
-from cartesian_smc.sim.steppers import ideal, law_of
+from cartesian_smc.sim.steppers import CHUNK, ideal, law_of
 from cartesian_smc.study import Scenario, build, run
 from cartesian_smc.trajectory.orientation import ConstantOrientation
-from cartesian_smc.trajectory.paths import SetPoint
+from cartesian_smc.trajectory.paths import Circle, CustomTrajectory, FigureEight, SetPoint
 from cartesian_smc.trajectory.pose import PoseTrajectory
 
 #: Largest difference accepted between the staged and the Python loop's runs, relative to
@@ -241,3 +245,52 @@ def test_rows_the_rank_bound_leaves_to_the_svd_are_decided_as_in_the_python_loop
             assert str(a) == str(b) and a.t == b.t
             a, b = a.result, b.result
         _agree(a, b, NEAR_SINGULAR_AGREEMENT)
+
+
+def _times():
+    """Steps' times and their halves (s) across a TBG's t_b = 0.4 s, t = 0 included."""
+    steps = np.arange(601) * 1e-3
+    return np.concatenate((steps, steps + 0.5e-3))
+
+
+@pytest.mark.parametrize("function", [
+    Circle(), Circle((0.4, 0.1, 0.3), 0.1, 2.0, 0.3, (1.0, 1.0, 0.0)),
+    FigureEight((0.5, 0.1), 0.1, 2.0), FigureEight((0.5, 0.1, 0.2), 0.1, 2.0, (0.0, 1.0, 1.0)),
+    SetPoint([0.5, 0.1]), TimeBaseGenerator(0.4, 2.2, 2),
+    TimeBaseGenerator(0.4, [2.2, 3.0], 2, after="switch"), ConstantGain(30.0, 2),
+    CustomTrajectory(np.cos, np.sin, np.tan, 1), Shared([Circle(), Circle(radius=0.2)]),
+], ids=repr)
+def test_sampled_references_are_the_calls_bit_for_bit(function):
+    """sample(f, times) of the stages' tables and the results' x_d is f(t) time by time."""
+    times = _times()
+    sampled = sample(function, times)
+    called = [function(t) for t in times.tolist()]
+    if isinstance(sampled, tuple):
+        for i, part in enumerate(sampled):
+            np.testing.assert_array_equal(part, np.array([c[i] for c in called]))
+    else:
+        np.testing.assert_array_equal(sampled, np.array(called))
+
+
+def test_trajectories_and_schedules_of_ones_own_take_the_stages_as_the_python_loop(python_loop):
+    """Rows with their own trajectory and α₂ schedule (one call per time in the tables, rows
+    of their own) over more steps than a table holds: the Python loop's runs."""
+    plant, controller, _ = built = build(Scenario("case2"))
+    estimate = controller.estimate
+
+    def own(radius):
+        circle = Circle(radius=radius)
+        return CustomTrajectory(*(lambda t, i=i: circle(t)[i] for i in range(3)), 2)
+
+    def schedule(t):
+        return np.array([30.0 + 5.0 * math.sin(t), 25.0])
+
+    controllers = [SlidingModeCartesian(estimate, own(r), 60, a, 0.01, 20)
+                   for r, a in ((0.1, schedule), (0.09, 30.0))]
+    assert law_of(controllers).stages([plant] * 2) is not None
+    runs = [Run(plant, c, c.trajectory, built.q0, np.zeros(plant.n), {}) for c in controllers]
+    steps = 2 * CHUNK + 10
+    staged = simulate_batch(runs, dt=1e-3, steps=steps)
+    python_loop()
+    for a, b in zip(staged, simulate_batch(runs, dt=1e-3, steps=steps), strict=True):
+        _agree(a, b)

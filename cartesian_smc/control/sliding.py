@@ -38,7 +38,7 @@ import numpy as np
 from ..errors import OrientationSingularityError
 from ..model.tasks import TaskRows
 from ..model.tasks.rotation import MAX_ROTATION_ANGLE
-from ..numerics.batching import ExactRepr, shared, stack
+from ..numerics.batching import ExactRepr, sample, shared, stack
 from ..numerics.generalised import refusal as rank_refusal
 from ..numerics.kernels.stages import carve
 from ..numerics.linalg import refusal
@@ -138,6 +138,27 @@ class _SlidingLaw:
         self._last = (t, values)
         return values
 
+    def references(self, times):
+        """(x_d, ẋ_d, α₂) at each of ``times`` (s, shape (N,)): the table of :meth:`stages`.
+
+        Sampled at once (:func:`~cartesian_smc.numerics.batching.sample`: vectorised for
+        the built-in trajectories and schedules, one call per time for one's own), with
+        :meth:`_at`'s values.
+
+        Returns
+        -------
+        ndarray, shape (N, 3, R, m)
+            Per time x_d (m), ẋ_d (m/s) and α₂ (1/s), each (R, m): R = 1 when the rows
+            share the trajectory and the schedule, else B.
+        """
+        x_d, xdot_d, _ = sample(self._reference, times)
+        parts = [np.reshape(a, (len(times), -1, self._m))
+                 for a in (x_d, xdot_d, sample(self._alpha, times))]
+        table = np.empty((len(times), 3, max(p.shape[1] for p in parts), self._m))
+        for i, part in enumerate(parts):
+            table[:, i] = part
+        return table
+
     def _kernel(self, t, Q, V, X, Xdot, Z):
         """:func:`sliding_law`'s buffer for every row: one call per task group."""
         m = self._m
@@ -221,9 +242,11 @@ class _SlidingLaw:
         Returns
         -------
         callable or None
-            ``stages(stage, t, h, S, work, out) -> failed`` running
-            :func:`~.sliding_kernels.sliding_stage`, with ``stages.failures(Q,
-            info)`` the ``{row: exception}`` of the rows it refused.
+            ``stages(stage, t, h, S, work, out, table, row) -> failed`` running
+            :func:`~.sliding_kernels.sliding_stage` at the references of row
+            ``row`` of ``table``, a table of :meth:`references`, with
+            ``stages.references`` that method and ``stages.failures(Q, info)``
+            the ``{row: exception}`` of the rows it refused.
         """
         plant_tasks = TaskRows([p.task for p in plants])
         if (self._custom or plants[0].nq != plants[0].n
@@ -247,13 +270,12 @@ def _sliding_stages(law, plant_tasks, shared_scratch):
         dls = np.broadcast_to(null.dls, (B,))
         rows = null_rows(*null.rows, dls, m)
     limits = np.broadcast_to(law._rcond_min, (B,))
-    at, last = law._at, (law._gains, law._minus_K_d, law._full, *plant_tasks.groups[0][1],
-                         *law._groups[0][3], shared_scratch, rows)
+    last = (law._gains, law._minus_K_d, law._full, *plant_tasks.groups[0][1],
+            *law._groups[0][3], shared_scratch, rows)
     refused = {}  # the rows the SVD refused at the last stage
 
-    def stages(stage, t, h, S, work, out):
-        x_d, xdot_d, alpha = at(t)
-        failed = sliding_stage(stage, t, h, S, work, out, x_d, xdot_d, alpha, *last)
+    def stages(stage, t, h, S, work, out, table, row):
+        failed = sliding_stage(stage, t, h, S, work, out, table, row, *last)
         if failed and null is not None:
             failed = _decide(stage, S, work, out, undecided_jacobians(rows, m, n), limits, dls,
                              refused)
@@ -267,7 +289,7 @@ def _sliding_stages(law, plant_tasks, shared_scratch):
         others[list(refused), 0] = DONE
         return {**law._failures(Q, None, others), **refused}
 
-    stages.failures = failures
+    stages.failures, stages.references = failures, law.references
     return stages
 
 

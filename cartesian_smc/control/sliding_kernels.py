@@ -282,7 +282,7 @@ def sliding_law(t, Q, V, X, Xdot, Z, x_d, xdot_d, alpha, gains, minus_K_d, full,
 
 
 @njit
-def sliding_stage(stage, t, h, S, work, out, x_d, xdot_d, alpha, gains, minus_K_d, full,
+def sliding_stage(stage, t, h, S, work, out, references, row, gains, minus_K_d, full,
                   plant_ints, plant_floats, ints, floats, shared_scratch, null):
     """One RK4 stage of B closed loops under Case 2's law (module docstring).
 
@@ -300,8 +300,13 @@ def sliding_stage(stage, t, h, S, work, out, x_d, xdot_d, alpha, gains, minus_K_
         q̇ and u into its Q, V, U for ABA, each row's (status, value) into its info.
     out : ndarray, shape (B, 2m + n)
         At stage 0, the step's outputs (x, ẋ, u) per row.
-    x_d, xdot_d, alpha, gains, minus_K_d, full, ints, floats
-        As :func:`sliding_law`'s, at the stage's time.
+    references : ndarray, shape (N, 3, R, m)
+        A table of x_d, ẋ_d and α₂ (R = B rows, or 1 for all), such as
+        :meth:`~.sliding._SlidingLaw.references`'s.
+    row : int
+        The table's row at the stage's time.
+    gains, minus_K_d, full, ints, floats
+        As :func:`sliding_law`'s.
     plant_ints, plant_floats : ndarray
         The plants' task arrays: the true robots measured.
     shared_scratch : bool
@@ -321,6 +326,7 @@ def sliding_stage(stage, t, h, S, work, out, x_d, xdot_d, alpha, gains, minus_K_
         they have if the SVD accepts Ĵ.
     """
     B, width = S.shape
+    x_d, xdot_d, alpha = references[row, 0], references[row, 1], references[row, 2]
     n, m = minus_K_d.shape[1], x_d.shape[1]
     K, Qs, Vs, Us, As, info = carve(work, B, width, n)
     plant, layout = unpack(plant_ints, plant_floats, B), unpack(ints, floats, B)

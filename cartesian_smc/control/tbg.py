@@ -46,6 +46,10 @@ class ConstantGain(ExactRepr):
     def __call__(self, t: float) -> np.ndarray:
         return self.alpha
 
+    def sample(self, times) -> np.ndarray:
+        """α at each of ``times`` (s, shape (N,)): shape (N, m), read only."""
+        return np.broadcast_to(self.alpha, (len(times), len(self.alpha)))
+
     def __repr__(self) -> str:
         return f"ConstantGain({self.alpha.tolist()})"
 
@@ -102,12 +106,32 @@ class TimeBaseGenerator(ExactRepr):
             30.0 * tau**2 * (1.0 - tau) ** 2 / self.t_b,
         )
 
-    def __call__(self, t: float) -> np.ndarray:
+    def _shaped(self, t: float) -> float:
+        """The TBG term α₀ ζ̇ / (1 − ζ + δ) of eq. (32) at t (1/s)."""
         zeta, zeta_dot = self.zeta(t)
-        shaped = self.alpha0 * zeta_dot / (1.0 - zeta + self.delta)  # (32)
+        return self.alpha0 * zeta_dot / (1.0 - zeta + self.delta)  # (32)
+
+    def __call__(self, t: float) -> np.ndarray:
+        shaped = self._shaped(t)
         if self.after == "switch":
             return self.alpha_floor if t >= self.t_b else np.full_like(self.alpha_floor, shaped)
         return self.alpha_floor + shaped
+
+    def sample(self, times) -> np.ndarray:
+        """α₂ at each of ``times`` (s, shape (N,)), shape (N, m): :meth:`__call__`'s values.
+
+        The TBG term is 0 outside (0, t_b) (ζ̇ = 0 there); inside, it is the
+        scalar one time by time: NumPy's vectorised powers differ from the
+        scalar ones in the last bit, which the sliding mode amplifies (1e-11
+        N·m in u over the paper's TBG experiment).
+        """
+        times = np.asarray(times, dtype=float)
+        shaped = np.zeros(len(times))
+        for i in np.flatnonzero((times > 0.0) & (times < self.t_b)).tolist():
+            shaped[i] = self._shaped(float(times[i]))
+        if self.after == "switch":
+            return np.where(times[:, None] >= self.t_b, self.alpha_floor, shaped[:, None])
+        return self.alpha_floor + shaped[:, None]
 
     def __repr__(self) -> str:
         return (

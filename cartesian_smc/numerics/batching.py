@@ -8,6 +8,8 @@ what the laws share; each helper built for one row returns unbatched values:
 
 * :class:`Shared` (through :func:`shared`) evaluates per-run functions of time
   (trajectories, gain schedules) once per distinct function and gathers the rows;
+  :func:`sample` evaluates one at many times at once (the reference tables of
+  compiled stages, the desired path of a result);
 * :func:`stack` stacks a per-run attribute into an array of shape (B, ...);
 * :class:`RowLaw` runs, row by row, a controller that has no batched law.
 
@@ -22,7 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["ExactRepr", "Shared", "shared", "key", "stack", "RowLaw", "single"]
+__all__ = ["ExactRepr", "Shared", "shared", "sample", "key", "stack", "RowLaw", "single"]
 
 
 def key(function):
@@ -66,6 +68,35 @@ class Shared:
         if isinstance(values[0], tuple):
             return tuple(np.array(part)[self._index] for part in zip(*values, strict=True))
         return np.array(values)[self._index]
+
+    def sample(self, times):
+        """The values at each of ``times`` (s, shape (N,)), each of shape (N, B, ...)
+        (:func:`sample` of each distinct function); the function's own, (N, ...), when all
+        rows share one."""
+        if len(self._functions) == 1:
+            return sample(self._functions[0], times)
+        values = [sample(f, times) for f in self._functions]
+        if isinstance(values[0], tuple):
+            parts = zip(*values, strict=True)
+            return tuple(np.stack(part, axis=1)[:, self._index] for part in parts)
+        return np.stack(values, axis=1)[:, self._index]
+
+
+def sample(function, times):
+    """A function of time at each of ``times`` (s, shape (N,)), stacked along a first axis.
+
+    ``function.sample(times)`` where it has one (the built-in trajectories and
+    gain schedules, vectorised, with their calls' values), else one call per
+    time (a trajectory or schedule of one's own).  A function returning a
+    tuple of arrays gives a tuple of arrays, each of shape (N, ...).
+    """
+    method = getattr(function, "sample", None)
+    if method is not None:
+        return method(times)
+    values = [function(t) for t in np.asarray(times, dtype=float).tolist()]
+    if isinstance(values[0], tuple):
+        return tuple(np.array(part, dtype=float) for part in zip(*values, strict=True))
+    return np.array(values, dtype=float)
 
 
 def shared(functions):

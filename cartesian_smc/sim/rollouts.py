@@ -28,7 +28,7 @@ import numpy as np
 from ..control.protocol import n_state
 from ..errors import RunInterrupted, SimulationError, SingularJacobianError, format_vector
 from ..io.result import Result
-from ..numerics.batching import key
+from ..numerics.batching import key, sample
 from ..numerics.kernels.stages import within
 from .steppers import ideal
 
@@ -123,15 +123,15 @@ def _result(run, record, row, dt, desired, status="complete", message=""):
 def _desired(dt, steps):
     """``desired(trajectory, count)``: (x_d, ẋ_d) at the first ``count`` samples, shape (count, m).
 
-    Each distinct trajectory (by :func:`~cartesian_smc.numerics.batching.key`) is evaluated once.
+    Each distinct trajectory (by :func:`~cartesian_smc.numerics.batching.key`) is sampled once,
+    at the steps' times k dt (:func:`~cartesian_smc.numerics.batching.sample`).
     """
     cache = {}
 
     def desired(trajectory, count):
         k = key(trajectory)
         if k not in cache:
-            values = [trajectory(i * dt)[:2] for i in range(steps + 1)]
-            cache[k] = (np.array([v[0] for v in values]), np.array([v[1] for v in values]))
+            cache[k] = sample(trajectory, np.arange(steps + 1) * dt)[:2]
         x_d, xdot_d = cache[k]
         return x_d[:count], xdot_d[:count]
 

@@ -210,17 +210,25 @@ def plus_of(plants):
     return plus
 
 
+#: Steps whose references a compiled stage's table holds (:func:`staged`), for a batch
+#: whose rows share them: sampled at once, about 30 µs for the paper's circle and TBG.
+CHUNK = 256
+
+
 def staged(stages, plants, width, h, failed):
     """``(step, sample)`` of RK4 whose stages are compiled calls, Pinocchio's ABA between them.
 
-    ``stages(stage, t, h, S, work, out) -> failed`` is a law's compiled stage
-    (such as :meth:`~cartesian_smc.control.sliding._SlidingLaw.stages`'s) over
-    :func:`~cartesian_smc.numerics.kernels.stages.stage_buffer`'s ``work``, for
-    rows of state width ``width``;
+    ``stages(stage, t, h, S, work, out, table, row) -> failed`` is a law's
+    compiled stage (such as :meth:`~cartesian_smc.control.sliding._SlidingLaw.stages`'s)
+    over :func:`~cartesian_smc.numerics.kernels.stages.stage_buffer`'s ``work``,
+    for rows of state width ``width``, at the references of ``table[row]``;
+    ``stages.references(times)`` gives such a table, one row per time;
     :func:`~cartesian_smc.numerics.kernels.stages.rk4_sum` ends the step.
     The stages' times are (t, t + h/2, t + h/2, (k + 1) h) for step k from
     t = k h: the last is the next step's first (``t + h`` may differ from it
-    in the last bit), whose references the law then evaluates once.  The
+    in the last bit).  The references are sampled for :data:`CHUNK` steps at
+    once (fewer when the rows have their own), rows 2j and 2j + 1 of a table
+    at (k₀ + j) h and (k₀ + j) h + h/2, so that a stage reads its row.  The
     stages' states and the step's sum are
     :func:`~cartesian_smc.numerics.integrators.rk4_step`'s.  A batch of one is
     stepped by the same calls (the four stages written out: a loop over them
@@ -230,21 +238,37 @@ def staged(stages, plants, width, h, failed):
     work, (_, Q, V, U, A, info) = stage_buffer(B, width, n)
     aba = PlantDynamics(plants).bound(Q, V, U, A)
     shape = (B, 2 * m + n)
+    chunk = CHUNK
+    table, first = stages.references(np.zeros(1)), -chunk  # no step's rows yet
+    if table.shape[2] > 1:  # the rows' own references: a smaller table
+        chunk = max(8, CHUNK // B)
 
-    def stage(number, t, S, out):
-        if stages(number, t, h, S, work, out):
+    def rows(k):
+        """The row of step k's start in the table (sampled anew from step k if it has none)."""
+        nonlocal table, first
+        row = 2 * (k - first)
+        if 0 <= row < 2 * chunk - 1:
+            return row
+        times = np.empty(2 * chunk + 1)
+        times[::2] = np.arange(k, k + chunk + 1) * h  # t = k h, as the steps' own
+        times[1::2] = times[:-1:2] + 0.5 * h  # t + h/2
+        table, first = stages.references(times), k
+        return 0
+
+    def stage(number, t, S, out, row):
+        if stages(number, t, h, S, work, out, table, row):
             note(failed, stages.failures(Q, info))
 
     def step(k, t, S):
         out = np.empty(shape)
-        half = t + 0.5 * h
-        stage(0, t, S, out)
+        half, row = t + 0.5 * h, rows(k)
+        stage(0, t, S, out, row)
         aba()
-        stage(1, half, S, out)
+        stage(1, half, S, out, row + 1)
         aba()
-        stage(2, half, S, out)
+        stage(2, half, S, out, row + 1)
         aba()
-        stage(3, (k + 1) * h, S, out)
+        stage(3, (k + 1) * h, S, out, row + 2)
         aba()
         S_next = np.empty(S.shape)
         rk4_sum(h, S, work, n, S_next)
@@ -252,7 +276,7 @@ def staged(stages, plants, width, h, failed):
 
     def sample(k, t, S):
         out = np.empty(shape)
-        stage(0, t, S, out)
+        stage(0, t, S, out, rows(k))
         return out[:, :m], out[:, m : 2 * m], out[:, 2 * m :]
 
     return step, sample

@@ -120,6 +120,25 @@ class Circle(ExactRepr):
             np.array([-r * w * w * c, -r * w * w * s]),
         )
 
+    def sample(self, times):
+        """(x_d, ẋ_d, ẍ_d) at each of ``times`` (s, shape (N,)), each of shape (N, m):
+        :meth:`__call__`'s values, vectorised (its operations in its order)."""
+        w, r = self._omega, self.radius
+        phi = self.phase + w * np.asarray(times, dtype=float)
+        c, s = np.cos(phi), np.sin(phi)
+        if self.m == 3:
+            e1, e2, c, s = self._e1, self._e2, c[:, None], s[:, None]
+            return (
+                self.center + r * (c * e1 + s * e2),
+                r * w * (c * e2 - s * e1),
+                -r * w * w * (c * e1 + s * e2),
+            )
+        return (
+            np.stack((self.center[0] + r * c, self.center[1] + r * s), axis=1),
+            np.stack((-r * w * s, r * w * c), axis=1),
+            np.stack((-r * w * w * c, -r * w * w * s), axis=1),
+        )
+
     def __repr__(self) -> str:
         normal = f", normal={self.normal.tolist()}" if self.m == 3 else ""
         return (
@@ -198,6 +217,19 @@ class FigureEight(ExactRepr):
             -a * w * w * (s1 * e1 + 2.0 * s2 * e2),
         )
 
+    def sample(self, times):
+        """(x_d, ẋ_d, ẍ_d) at each of ``times`` (s, shape (N,)), each of shape (N, m):
+        :meth:`__call__`'s values, vectorised (its operations in its order)."""
+        w, a = self._omega, self.size
+        phi = w * np.asarray(times, dtype=float)[:, None]
+        e1, e2 = self._e
+        s1, c1, s2, c2 = np.sin(phi), np.cos(phi), np.sin(2 * phi), np.cos(2 * phi)
+        return (
+            self.center + a * (s1 * e1 + 0.5 * s2 * e2),
+            a * w * (c1 * e1 + c2 * e2),
+            -a * w * w * (s1 * e1 + 2.0 * s2 * e2),
+        )
+
     def __repr__(self) -> str:
         normal = f", normal={self.normal.tolist()}" if self.m == 3 else ""
         return (
@@ -228,6 +260,11 @@ class SetPoint(ExactRepr):
 
     def __call__(self, t: float):
         return self.x.copy(), self._zero.copy(), self._zero.copy()
+
+    def sample(self, times):
+        """(x_d, ẋ_d, ẍ_d) at each of ``times`` (s, shape (N,)), each of shape (N, m)."""
+        shape = (len(times), self.m)
+        return np.broadcast_to(self.x, shape).copy(), np.zeros(shape), np.zeros(shape)
 
     def __repr__(self) -> str:
         return f"SetPoint({self.x.tolist()})"
