@@ -33,6 +33,8 @@ Theorem 2 does not cover it.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from ..errors import OrientationSingularityError
@@ -55,6 +57,7 @@ from .sliding_kernels import (
     null_rows,
     sliding_law,
     sliding_stage,
+    stage_constants,
     surfaces,
     undecided_jacobians,
 )
@@ -242,9 +245,9 @@ class _SlidingLaw:
         Returns
         -------
         callable or None
-            ``stages(stage, t, h, S, work, out, table, row) -> failed`` running
-            :func:`~.sliding_kernels.sliding_stage` at the references of row
-            ``row`` of ``table``, a table of :meth:`references`, with
+            ``stages(stage, t, h, S, work, out, table, index) -> failed``
+            running :func:`~.sliding_kernels.sliding_stage` at the references
+            of row ``index`` of ``table``, a table of :meth:`references`, with
             ``stages.references`` that method and ``stages.failures(Q, info)``
             the ``{row: exception}`` of the rows it refused.
         """
@@ -258,9 +261,10 @@ class _SlidingLaw:
 def _sliding_stages(law, plant_tasks, shared_scratch):
     """:func:`~.sliding_kernels.sliding_stage` of a law's rows on their plants (:meth:`stages`).
 
-    A closure with its arguments bound: a batch of one's stage pays for every
-    attribute looked up.  With a redundant or damped inverse, the rows the
-    kernel left UNDECIDED are decided by :func:`_decide` before ABA.
+    The kernel with the batch's constants bound (``functools.partial``: a
+    batch of one's stage pays for every Python call and attribute looked
+    up).  With a redundant or damped inverse, the rows the kernel left
+    UNDECIDED are decided by :func:`_decide` before ABA.
     """
     B, m, n = len(law._gains), law._m, law._n
     null = law._null
@@ -270,13 +274,14 @@ def _sliding_stages(law, plant_tasks, shared_scratch):
         dls = np.broadcast_to(null.dls, (B,))
         rows = null_rows(*null.rows, dls, m)
     limits = np.broadcast_to(law._rcond_min, (B,))
-    last = (law._gains, law._minus_K_d, law._full, *plant_tasks.groups[0][1],
-            *law._groups[0][3], shared_scratch, rows)
+    constants = stage_constants(law._gains, law._minus_K_d, *plant_tasks.groups[0][1],
+                                *law._groups[0][3])
+    kernel = functools.partial(sliding_stage, *constants, law._full, shared_scratch, rows)
     refused = {}  # the rows the SVD refused at the last stage
 
-    def stages(stage, t, h, S, work, out, table, row):
-        failed = sliding_stage(stage, t, h, S, work, out, table, row, *last)
-        if failed and null is not None:
+    def decided(stage, t, h, S, work, out, table, index):
+        failed = kernel(stage, t, h, S, work, out, table, index)
+        if failed:
             failed = _decide(stage, S, work, out, undecided_jacobians(rows, m, n), limits, dls,
                              refused)
         return failed
@@ -289,6 +294,7 @@ def _sliding_stages(law, plant_tasks, shared_scratch):
         others[list(refused), 0] = DONE
         return {**law._failures(Q, None, others), **refused}
 
+    stages = kernel if null is None else decided
     stages.failures, stages.references = failures, law.references
     return stages
 

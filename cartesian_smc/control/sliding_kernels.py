@@ -39,8 +39,9 @@ from ..numerics.kernels.tasks import row_task, scratch, unpack
 from .nullspace_kernels import row_posture_velocity
 
 __all__ = [
-    "surfaces", "sliding_law", "damping_rows", "sliding_stage", "DONE", "SINGULAR",
-    "ORIENTATION", "PLANT_ORIENTATION", "UNDECIDED", "null_rows", "undecided_jacobians",
+    "surfaces", "sliding_law", "damping_rows", "sliding_stage", "stage_constants", "DONE",
+    "SINGULAR", "ORIENTATION", "PLANT_ORIENTATION", "UNDECIDED", "null_rows",
+    "undecided_jacobians",
 ]
 
 #: A row's status in the kernels' ``info[:, 0]``: computed (Ĵ's rcond beside it).
@@ -281,13 +282,54 @@ def sliding_law(t, Q, V, X, Xdot, Z, x_d, xdot_d, alpha, gains, minus_K_d, full,
     return out
 
 
+def stage_constants(gains, minus_K_d, plant_ints, plant_floats, ints, floats):
+    """:func:`sliding_stage`'s ``constants`` and ``integers``: a batch's arrays in two.
+
+    numba's dispatch costs about 55 ns per array argument against 2 ns for a
+    slice and 25 ns for a reshape in the kernel: the gains and the task
+    arrays (:func:`sliding_law`'s, the plants' and the estimates') go as one
+    float and one int64 array, ``integers`` starting with n and the ends of
+    the parts (:func:`_stage_arrays`).
+    """
+    B, n = minus_K_d.shape[:2]
+    ends = np.cumsum([gains.size, minus_K_d.size, plant_floats.size])
+    head = np.array([n, *ends, len(plant_ints)], dtype=np.int64)
+    constants = np.concatenate((gains.ravel(), minus_K_d.ravel(), plant_floats, floats))
+    return constants, np.concatenate((head, plant_ints, ints)).astype(np.int64)
+
+
+@njit(inline="always")
+def _stage_arrays(constants, integers, B):
+    """:func:`stage_constants`'s parts: n, gains, −K_d2, and the plants' and estimates' task
+    arrays."""
+    n, e0, e1, e2, p = integers[0], integers[1], integers[2], integers[3], integers[4]
+    return (n, constants[:e0].reshape((B, e0 // B)), constants[e0:e1].reshape((B, n, n)),
+            integers[5 : 5 + p], constants[e1:e2], integers[5 + p :], constants[e2:])
+
+
 @njit
-def sliding_stage(stage, t, h, S, work, out, references, row, gains, minus_K_d, full,
-                  plant_ints, plant_floats, ints, floats, shared_scratch, null):
+def sliding_stage(constants, integers, full, shared_scratch, null, stage, t, h, S, work, out,
+                  references, index):
     """One RK4 stage of B closed loops under Case 2's law (module docstring).
+
+    The batch's constants come first, so that a stage's call binds them once
+    (``functools.partial``).
 
     Parameters
     ----------
+    constants, integers : ndarray
+        :func:`stage_constants` of the rows' gains, −K_d2 and the estimates'
+        task arrays (as :func:`sliding_law`'s) and of the plants' task arrays
+        (the true robots measured).
+    full : bool
+        Whether K_d2 is a full matrix.
+    shared_scratch : bool
+        The plants' and the estimates' chains have one structure (one scratch serves both).
+    null : ndarray, shape (B, 3n + 2 + m n), or None
+        :func:`null_rows`'s: the rows' posture and λ for :func:`_row_reference`
+        ((N3) for m < n, the damped inverse for m = n) and the Ĵ of the rows it
+        leaves UNDECIDED; None for the exact inverse, q̇_r = Ĵ⁻¹ Ẋ_r2 by the
+        checked LU (numba then prunes the (N3) branch: a kernel of its own).
     stage : int
         0–3 (:func:`~cartesian_smc.numerics.kernels.stages.stage_state`).
     t, h : float
@@ -301,21 +343,10 @@ def sliding_stage(stage, t, h, S, work, out, references, row, gains, minus_K_d, 
     out : ndarray, shape (B, 2m + n)
         At stage 0, the step's outputs (x, ẋ, u) per row.
     references : ndarray, shape (N, 3, R, m)
-        A table of x_d, ẋ_d and α₂ (R = B rows, or 1 for all), such as
-        :meth:`~.sliding._SlidingLaw.references`'s.
-    row : int
+        A table of x_d (m), ẋ_d (m/s) and α₂ (1/s) (R = B rows, or 1 for all),
+        such as :meth:`~.sliding._SlidingLaw.references`'s.
+    index : int
         The table's row at the stage's time.
-    gains, minus_K_d, full, ints, floats
-        As :func:`sliding_law`'s.
-    plant_ints, plant_floats : ndarray
-        The plants' task arrays: the true robots measured.
-    shared_scratch : bool
-        The plants' and the estimates' chains have one structure (one scratch serves both).
-    null : ndarray, shape (B, 3n + 2 + m n), or None
-        :func:`null_rows`'s: the rows' posture and λ for :func:`_row_reference`
-        ((N3) for m < n, the damped inverse for m = n) and the Ĵ of the rows it
-        leaves UNDECIDED; None for the exact inverse, q̇_r = Ĵ⁻¹ Ẋ_r2 by the
-        checked LU (numba then prunes the (N3) branch: a kernel of its own).
 
     Returns
     -------
@@ -326,8 +357,10 @@ def sliding_stage(stage, t, h, S, work, out, references, row, gains, minus_K_d, 
         they have if the SVD accepts Ĵ.
     """
     B, width = S.shape
-    x_d, xdot_d, alpha = references[row, 0], references[row, 1], references[row, 2]
-    n, m = minus_K_d.shape[1], x_d.shape[1]
+    x_d, xdot_d, alpha = references[index, 0], references[index, 1], references[index, 2]
+    m = x_d.shape[1]
+    n, gains, minus_K_d, plant_ints, plant_floats, ints, floats = _stage_arrays(
+        constants, integers, B)
     K, Qs, Vs, Us, As, info = carve(work, B, width, n)
     plant, layout = unpack(plant_ints, plant_floats, B), unpack(ints, floats, B)
     work_p = scratch(plant[4].shape[1], n)

@@ -218,10 +218,10 @@ CHUNK = 256
 def staged(stages, plants, width, h, failed):
     """``(step, sample)`` of RK4 whose stages are compiled calls, Pinocchio's ABA between them.
 
-    ``stages(stage, t, h, S, work, out, table, row) -> failed`` is a law's
+    ``stages(stage, t, h, S, work, out, table, index) -> failed`` is a law's
     compiled stage (such as :meth:`~cartesian_smc.control.sliding._SlidingLaw.stages`'s)
     over :func:`~cartesian_smc.numerics.kernels.stages.stage_buffer`'s ``work``,
-    for rows of state width ``width``, at the references of ``table[row]``;
+    for rows of state width ``width``, at the references of ``table[index]``;
     ``stages.references(times)`` gives such a table, one row per time;
     :func:`~cartesian_smc.numerics.kernels.stages.rk4_sum` ends the step.
     The stages' times are (t, t + h/2, t + h/2, (k + 1) h) for step k from
@@ -232,52 +232,54 @@ def staged(stages, plants, width, h, failed):
     stages' states and the step's sum are
     :func:`~cartesian_smc.numerics.integrators.rk4_step`'s.  A batch of one is
     stepped by the same calls (the four stages written out: a loop over them
-    costs a batch of one more than its arithmetic).
+    costs a batch of one more than its arithmetic).  The outputs (X, Xdot, U)
+    are views of one buffer, overwritten by the next step or sample.
     """
     B, n, m = len(plants), plants[0].n, plants[0].m
     work, (_, Q, V, U, A, info) = stage_buffer(B, width, n)
     aba = PlantDynamics(plants).bound(Q, V, U, A)
-    shape = (B, 2 * m + n)
+    out = np.empty((B, 2 * m + n))
+    outputs = out[:, :m], out[:, m : 2 * m], out[:, 2 * m :]
     chunk = CHUNK
     table, first = stages.references(np.zeros(1)), -chunk  # no step's rows yet
     if table.shape[2] > 1:  # the rows' own references: a smaller table
         chunk = max(8, CHUNK // B)
 
     def rows(k):
-        """The row of step k's start in the table (sampled anew from step k if it has none)."""
+        """The table and the row of step k's start (sampled anew from step k if it has none)."""
         nonlocal table, first
-        row = 2 * (k - first)
-        if 0 <= row < 2 * chunk - 1:
-            return row
+        index = 2 * (k - first)
+        if 0 <= index < 2 * chunk - 1:
+            return table, index
         times = np.empty(2 * chunk + 1)
         times[::2] = np.arange(k, k + chunk + 1) * h  # t = k h, as the steps' own
         times[1::2] = times[:-1:2] + 0.5 * h  # t + h/2
         table, first = stages.references(times), k
-        return 0
-
-    def stage(number, t, S, out, row):
-        if stages(number, t, h, S, work, out, table, row):
-            note(failed, stages.failures(Q, info))
+        return table, 0
 
     def step(k, t, S):
-        out = np.empty(shape)
-        half, row = t + 0.5 * h, rows(k)
-        stage(0, t, S, out, row)
+        references, i = rows(k)
+        half = t + 0.5 * h
+        if stages(0, t, h, S, work, out, references, i):
+            note(failed, stages.failures(Q, info))
         aba()
-        stage(1, half, S, out, row + 1)
+        if stages(1, half, h, S, work, out, references, i + 1):
+            note(failed, stages.failures(Q, info))
         aba()
-        stage(2, half, S, out, row + 1)
+        if stages(2, half, h, S, work, out, references, i + 1):
+            note(failed, stages.failures(Q, info))
         aba()
-        stage(3, (k + 1) * h, S, out, row + 2)
+        if stages(3, (k + 1) * h, h, S, work, out, references, i + 2):
+            note(failed, stages.failures(Q, info))
         aba()
         S_next = np.empty(S.shape)
         rk4_sum(h, S, work, n, S_next)
-        return S_next, (out[:, :m], out[:, m : 2 * m], out[:, 2 * m :])
+        return S_next, outputs
 
     def sample(k, t, S):
-        out = np.empty(shape)
-        stage(0, t, S, out, rows(k))
-        return out[:, :m], out[:, m : 2 * m], out[:, 2 * m :]
+        if stages(0, t, h, S, work, out, *rows(k)):
+            note(failed, stages.failures(Q, info))
+        return outputs
 
     return step, sample
 
