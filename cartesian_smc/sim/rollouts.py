@@ -29,7 +29,7 @@ from ..control.protocol import n_state
 from ..errors import RunInterrupted, SimulationError, SingularJacobianError, format_vector
 from ..io.result import Result
 from ..numerics.batching import key, sample
-from ..numerics.kernels.stages import within
+from ..numerics.kernels.stages import record, within
 from .steppers import ideal
 
 __all__ = ["Run", "batch_group", "simulate_batch", "MAX_SPEED"]
@@ -68,7 +68,8 @@ class _Record:
     """Every row's samples, preallocated: state, measurements and torque per step.
 
     One array, a sample being (s, x, ẋ, u) side by side, so that a step is
-    recorded by one assignment; :meth:`fields` cuts a row's samples apart.
+    recorded by one compiled call (:func:`~cartesian_smc.numerics.kernels.stages.record`);
+    :meth:`fields` cuts a row's samples apart.
     """
 
     def __init__(self, runs, states, steps, m):
@@ -79,10 +80,8 @@ class _Record:
         self.count = np.zeros(rows, dtype=int)
 
     def add(self, k, rows, S, X, Xdot, U):
-        if len(rows) == len(self.count):  # every row: a slice, cheaper than an index array
-            rows = slice(None)
-        self.samples[rows, k] = np.concatenate((S, X, Xdot, U), axis=1)
-        self.count[rows] = k + 1
+        """Sample k of the runs ``rows`` (int64 indices, one per row of S, X, Xdot and U)."""
+        record(self.samples, self.count, rows, k, S, X, Xdot, U)
 
     def fields(self, row):
         """(s, x, ẋ, u) of a row's recorded samples, each a copy of shape (count, ·)."""
