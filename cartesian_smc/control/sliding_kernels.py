@@ -299,11 +299,11 @@ def stage_constants(gains, minus_K_d, plant_ints, plant_floats, ints, floats):
 
 
 @njit(inline="always")
-def _stage_arrays(constants, integers, B):
-    """:func:`stage_constants`'s parts: n, gains, −K_d2, and the plants' and estimates' task
-    arrays."""
+def _stage_arrays(constants, integers, B, m):
+    """:func:`stage_constants`'s parts for B rows and task dimension m: n, the gains (B, m + 3),
+    −K_d2 (B, n, n), and the plants' and the estimates' task arrays."""
     n, e0, e1, e2, p = integers[0], integers[1], integers[2], integers[3], integers[4]
-    return (n, constants[:e0].reshape((B, e0 // B)), constants[e0:e1].reshape((B, n, n)),
+    return (n, constants[:e0].reshape((B, m + 3)), constants[e0:e1].reshape((B, n, n)),
             integers[5 : 5 + p], constants[e1:e2], integers[5 + p :], constants[e2:])
 
 
@@ -360,7 +360,7 @@ def sliding_stage(constants, integers, full, shared_scratch, null, stage, t, h, 
     x_d, xdot_d, alpha = references[index, 0], references[index, 1], references[index, 2]
     m = x_d.shape[1]
     n, gains, minus_K_d, plant_ints, plant_floats, ints, floats = _stage_arrays(
-        constants, integers, B)
+        constants, integers, B, m)
     K, Qs, Vs, Us, As, info = carve(work, B, width, n)
     plant, layout = unpack(plant_ints, plant_floats, B), unpack(ints, floats, B)
     work_p = scratch(plant[4].shape[1], n)
