@@ -29,6 +29,16 @@ from .gains import diagonal_gain, positive_scalar
 __all__ = ["ConstantGain", "TimeBaseGenerator"]
 
 
+def _power(a, k: int) -> np.ndarray:
+    """a**k of each entry of the array ``a`` as Python computes a float's (the C library's pow).
+
+    NumPy's vectorised power differs from it in the last bit, which the
+    sliding mode amplifies (1e-11 N·m in u over the paper's TBG experiment):
+    Python objects' powers keep :meth:`TimeBaseGenerator.sample` on its calls' bits.
+    """
+    return np.array(np.asarray(a, dtype=object) ** k, dtype=float)
+
+
 class ConstantGain(ExactRepr):
     """α₂(t) = α, a constant positive diagonal gain.
 
@@ -100,19 +110,23 @@ class TimeBaseGenerator(ExactRepr):
 
     def zeta(self, t: float):
         """ζ(t) and ζ̇(t) (1/s) of the quintic time base."""
-        tau = min(max(t / self.t_b, 0.0), 1.0)
+        return self._quintic(min(max(t / self.t_b, 0.0), 1.0), pow)
+
+    def _quintic(self, tau, power):
+        """ζ and ζ̇ (1/s) at τ = t / t_b: a float with ``power`` ``pow``, or an array with
+        :func:`_power`."""
         return (
-            tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2),
-            30.0 * tau**2 * (1.0 - tau) ** 2 / self.t_b,
+            power(tau, 3) * (10.0 - 15.0 * tau + 6.0 * power(tau, 2)),
+            30.0 * power(tau, 2) * power(1.0 - tau, 2) / self.t_b,
         )
 
-    def _shaped(self, t: float) -> float:
-        """The TBG term α₀ ζ̇ / (1 − ζ + δ) of eq. (32) at t (1/s)."""
-        zeta, zeta_dot = self.zeta(t)
+    def _shaped(self, tau, power):
+        """The TBG term α₀ ζ̇ / (1 − ζ + δ) of eq. (32) (1/s) at τ, as :meth:`_quintic`."""
+        zeta, zeta_dot = self._quintic(tau, power)
         return self.alpha0 * zeta_dot / (1.0 - zeta + self.delta)  # (32)
 
     def __call__(self, t: float) -> np.ndarray:
-        shaped = self._shaped(t)
+        shaped = self._shaped(min(max(t / self.t_b, 0.0), 1.0), pow)
         if self.after == "switch":
             return self.alpha_floor if t >= self.t_b else np.full_like(self.alpha_floor, shaped)
         return self.alpha_floor + shaped
@@ -120,15 +134,13 @@ class TimeBaseGenerator(ExactRepr):
     def sample(self, times) -> np.ndarray:
         """α₂ at each of ``times`` (s, shape (N,)), shape (N, m): :meth:`__call__`'s values.
 
-        The TBG term is 0 outside (0, t_b) (ζ̇ = 0 there); inside, it is the
-        scalar one time by time: NumPy's vectorised powers differ from the
-        scalar ones in the last bit, which the sliding mode amplifies (1e-11
-        N·m in u over the paper's TBG experiment).
+        The TBG term is 0 outside (0, t_b) (ζ̇ = 0 there); inside, the powers
+        are Python's (:func:`_power`).
         """
         times = np.asarray(times, dtype=float)
         shaped = np.zeros(len(times))
-        for i in np.flatnonzero((times > 0.0) & (times < self.t_b)).tolist():
-            shaped[i] = self._shaped(float(times[i]))
+        ramp = (times > 0.0) & (times < self.t_b)
+        shaped[ramp] = self._shaped(times[ramp] / self.t_b, _power)
         if self.after == "switch":
             return np.where(times[:, None] >= self.t_b, self.alpha_floor, shaped[:, None])
         return self.alpha_floor + shaped[:, None]
