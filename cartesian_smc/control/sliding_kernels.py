@@ -291,7 +291,7 @@ def stage_constants(gains, minus_K_d, plant_ints, plant_floats, ints, floats):
     float and one int64 array, ``integers`` starting with n and the ends of
     the parts (:func:`_stage_arrays`).
     """
-    B, n = minus_K_d.shape[:2]
+    n = minus_K_d.shape[1]
     ends = np.cumsum([gains.size, minus_K_d.size, plant_floats.size])
     head = np.array([n, *ends, len(plant_ints)], dtype=np.int64)
     constants = np.concatenate((gains.ravel(), minus_K_d.ravel(), plant_floats, floats))

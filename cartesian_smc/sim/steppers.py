@@ -211,7 +211,8 @@ def plus_of(plants):
 
 
 #: Steps whose references a compiled stage's table holds (:func:`staged`), for a batch
-#: whose rows share them: sampled at once, about 30 µs for the paper's circle and TBG.
+#: whose rows share them: sampled at once, about 40 µs for the paper's circle (0.15 µs a
+#: step; a Python call of ``_at`` was 2 µs), 0.15 ms in the TBG's ramp.
 CHUNK = 256
 
 
