@@ -207,23 +207,19 @@ class FigureEight(ExactRepr):
         self._omega = 2.0 * math.pi / self.period
 
     def __call__(self, t: float):
-        w, a = self._omega, self.size
-        phi = w * t
-        e1, e2 = self._e
-        s1, c1, s2, c2 = math.sin(phi), math.cos(phi), math.sin(2 * phi), math.cos(2 * phi)
-        return (
-            self.center + a * (s1 * e1 + 0.5 * s2 * e2),
-            a * w * (c1 * e1 + c2 * e2),
-            -a * w * w * (s1 * e1 + 2.0 * s2 * e2),
-        )
+        phi = self._omega * t
+        return self._at(math.sin(phi), math.cos(phi), math.sin(2 * phi), math.cos(2 * phi))
 
     def sample(self, times):
         """(x_d, ẋ_d, ẍ_d) at each of ``times`` (s, shape (N,)), each of shape (N, m):
         :meth:`__call__`'s values, vectorised (its operations in its order)."""
+        phi = self._omega * np.asarray(times, dtype=float)[:, None]
+        return self._at(np.sin(phi), np.cos(phi), np.sin(2 * phi), np.cos(2 * phi))
+
+    def _at(self, s1, c1, s2, c2):
+        """(x_d, ẋ_d, ẍ_d) from sin φ, cos φ, sin 2φ and cos 2φ: floats, or columns (N, 1)."""
         w, a = self._omega, self.size
-        phi = w * np.asarray(times, dtype=float)[:, None]
         e1, e2 = self._e
-        s1, c1, s2, c2 = np.sin(phi), np.cos(phi), np.sin(2 * phi), np.cos(2 * phi)
         return (
             self.center + a * (s1 * e1 + 0.5 * s2 * e2),
             a * w * (c1 * e1 + c2 * e2),
