@@ -113,8 +113,8 @@ class TimeBaseGenerator(ExactRepr):
         return self._quintic(min(max(t / self.t_b, 0.0), 1.0), pow)
 
     def _quintic(self, tau, power):
-        """ζ and ζ̇ (1/s) at τ = t / t_b: a float with ``power`` ``pow``, or an array with
-        :func:`_power`."""
+        """ζ and ζ̇ (1/s) at τ = t / t_b: a float (``power`` = ``pow``) or an array
+        (``power`` = :func:`_power`)."""
         return (
             power(tau, 3) * (10.0 - 15.0 * tau + 6.0 * power(tau, 2)),
             30.0 * power(tau, 2) * power(1.0 - tau, 2) / self.t_b,

@@ -228,7 +228,7 @@ def staged(stages, plants, width, h, failed):
     The stages' times are (t, t + h/2, t + h/2, (k + 1) h) for step k from
     t = k h: the last is the next step's first (``t + h`` may differ from it
     in the last bit).  The references are sampled for :data:`CHUNK` steps at
-    once (fewer when the rows have their own), rows 2j and 2j + 1 of a table
+    once (fewer beyond 16 rows of their own), rows 2j and 2j + 1 of a table
     at (k₀ + j) h and (k₀ + j) h + h/2, so that a stage reads its row.  The
     stages' states and the step's sum are
     :func:`~cartesian_smc.numerics.integrators.rk4_step`'s.  A batch of one is
@@ -243,8 +243,8 @@ def staged(stages, plants, width, h, failed):
     outputs = out[:, :m], out[:, m : 2 * m], out[:, 2 * m :]
     chunk = CHUNK
     table, first = stages.references(np.zeros(1)), -chunk  # no step's rows yet
-    if table.shape[2] > 1:  # the rows' own references: a smaller table
-        chunk = max(8, CHUNK // B)
+    if table.shape[2] > 1:  # rows of their own: a table (2 chunk + 1, 3, B, m) of 16 rows' size
+        chunk = max(16, min(CHUNK, 16 * CHUNK // B))
 
     def rows(k):
         """The table and the row of step k's start (sampled anew from step k if it has none)."""

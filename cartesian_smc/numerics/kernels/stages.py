@@ -123,8 +123,8 @@ def record(samples, count, rows, k, S, X, Xdot, U):
     Row b of S (B, width), X, Xdot (B, m) and U (B, n) goes into
     ``samples[rows[b], k]`` (runs, steps + 1, width + 2m + n) and
     ``count[rows[b]]`` becomes k + 1.  One compiled pass: NumPy's
-    concatenation and two assignments cost a batch of one 1.4 µs a step, this
-    about 0.5 µs.
+    concatenation and two assignments cost a batch of one 1.4–2.3 µs a step,
+    this 0.5–0.7 µs.
     """
     width, m, n = S.shape[1], X.shape[1], U.shape[1]
     for b in range(S.shape[0]):
