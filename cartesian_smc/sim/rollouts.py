@@ -28,8 +28,8 @@ import numpy as np
 from ..control.protocol import n_state
 from ..errors import RunInterrupted, SimulationError, SingularJacobianError, format_vector
 from ..io.result import Result
-from ..numerics.batching import key
-from ..numerics.kernels.stages import within
+from ..numerics.batching import key, sample
+from ..numerics.kernels.stages import record, within
 from .steppers import ideal
 
 __all__ = ["Run", "batch_group", "simulate_batch", "MAX_SPEED"]
@@ -68,7 +68,8 @@ class _Record:
     """Every row's samples, preallocated: state, measurements and torque per step.
 
     One array, a sample being (s, x, ẋ, u) side by side, so that a step is
-    recorded by one assignment; :meth:`fields` cuts a row's samples apart.
+    recorded by one compiled call (:func:`~cartesian_smc.numerics.kernels.stages.record`);
+    :meth:`fields` cuts a row's samples apart.
     """
 
     def __init__(self, runs, states, steps, m):
@@ -79,10 +80,8 @@ class _Record:
         self.count = np.zeros(rows, dtype=int)
 
     def add(self, k, rows, S, X, Xdot, U):
-        if len(rows) == len(self.count):  # every row: a slice, cheaper than an index array
-            rows = slice(None)
-        self.samples[rows, k] = np.concatenate((S, X, Xdot, U), axis=1)
-        self.count[rows] = k + 1
+        """Sample k of the runs ``rows`` (int64 indices, one per row of S, X, Xdot and U)."""
+        record(self.samples, self.count, rows, k, S, X, Xdot, U)
 
     def fields(self, row):
         """(s, x, ẋ, u) of a row's recorded samples, each a copy of shape (count, ·)."""
@@ -123,15 +122,15 @@ def _result(run, record, row, dt, desired, status="complete", message=""):
 def _desired(dt, steps):
     """``desired(trajectory, count)``: (x_d, ẋ_d) at the first ``count`` samples, shape (count, m).
 
-    Each distinct trajectory (by :func:`~cartesian_smc.numerics.batching.key`) is evaluated once.
+    Each distinct trajectory (by :func:`~cartesian_smc.numerics.batching.key`) is sampled once,
+    at the steps' times k dt (:func:`~cartesian_smc.numerics.batching.sample`).
     """
     cache = {}
 
     def desired(trajectory, count):
         k = key(trajectory)
         if k not in cache:
-            values = [trajectory(i * dt)[:2] for i in range(steps + 1)]
-            cache[k] = (np.array([v[0] for v in values]), np.array([v[1] for v in values]))
+            cache[k] = sample(trajectory, np.arange(steps + 1) * dt)[:2]
         x_d, xdot_d = cache[k]
         return x_d[:count], xdot_d[:count]
 

@@ -210,56 +210,93 @@ def plus_of(plants):
     return plus
 
 
+#: Steps whose references a compiled stage's table holds (:func:`staged`), for a batch
+#: whose rows share them: sampled at once, about 40 µs for the paper's circle (0.15 µs a
+#: step; a Python call of ``_at`` was 2 µs), 0.15 ms in the TBG's ramp.
+CHUNK = 256
+
+
 def staged(stages, plants, width, h, failed, limit=None):
     """``(step, sample)`` of RK4 whose stages are compiled calls, Pinocchio's ABA between them.
 
-    ``stages(stage, t, h, S, work, out) -> failed`` is a law's compiled stage
-    (such as :meth:`~cartesian_smc.control.sliding._SlidingLaw.stages`'s) over
-    :func:`~cartesian_smc.numerics.kernels.stages.stage_buffer`'s ``work``, for
-    rows of state width ``width``;
+    ``stages(stage, t, h, S, work, out, table, index) -> failed`` is a law's
+    compiled stage (such as :meth:`~cartesian_smc.control.sliding._SlidingLaw.stages`'s)
+    over :func:`~cartesian_smc.numerics.kernels.stages.stage_buffer`'s ``work``,
+    for rows of state width ``width``, at the references of ``table[index]``;
+    ``stages.references(times)`` gives such a table, one row per time;
     :func:`~cartesian_smc.numerics.kernels.stages.rk4_sum` ends the step.
     The stages' times are (t, t + h/2, t + h/2, (k + 1) h) for step k from
     t = k h: the last is the next step's first (``t + h`` may differ from it
-    in the last bit), whose references the law then evaluates once.  The
+    in the last bit).  The references are sampled for :data:`CHUNK` steps at
+    once (fewer beyond 16 rows of their own), rows 2j and 2j + 1 of a table
+    at (k₀ + j) h and (k₀ + j) h + h/2, so that a stage reads its row.  The
     stages' states and the step's sum are
     :func:`~cartesian_smc.numerics.integrators.rk4_step`'s.  A batch of one is
     stepped by the same calls (the four stages written out: a loop over them
-    costs a batch of one more than its arithmetic).  With ``limit`` (the effort
-    limits, (n,) or (B, n)) each stage's u is clipped at ±limit before ABA and
-    recorded so: saturated actuators (:mod:`cartesian_smc.sim.realistic`).
+    costs a batch of one more than its arithmetic).  The outputs (X, Xdot, U)
+    are views of one buffer, overwritten by the next step or sample.  With
+    ``limit`` (the effort limits, (n,) or (B, n)) each stage's u is clipped at
+    ±limit before ABA and recorded so: saturated actuators
+    (:mod:`cartesian_smc.sim.realistic`).
     """
     B, n, m = len(plants), plants[0].n, plants[0].m
     work, (_, Q, V, U, A, info) = stage_buffer(B, width, n)
     aba = PlantDynamics(plants).bound(Q, V, U, A)
-    shape = (B, 2 * m + n)
+    out = np.empty((B, 2 * m + n))
+    outputs = out[:, :m], out[:, m : 2 * m], out[:, 2 * m :]
+    if limit is not None:  # the torque the actuators deliver: clipped before each ABA
+        free = aba
 
-    def stage(number, t, S, out):
-        if stages(number, t, h, S, work, out):
-            note(failed, stages.failures(Q, info))
-        if limit is not None:  # the torque the actuators deliver, and the one recorded
+        def aba():
             np.clip(U, -limit, limit, out=U)
-            if number == 0:
-                out[:, 2 * m :] = U
+            free()
+
+        def delivered():  # and recorded so (stage 0's u, clipped as its ABA's)
+            np.clip(outputs[2], -limit, limit, out=outputs[2])
+    chunk = CHUNK
+    table, first = stages.references(np.zeros(1)), -chunk  # no step's rows yet
+    if table.shape[2] > 1:  # rows of their own: a table (2 chunk + 1, 3, B, m) of 16 rows' size
+        chunk = max(16, min(CHUNK, 16 * CHUNK // B))
+
+    def rows(k):
+        """The table and the row of step k's start (sampled anew from step k if it has none)."""
+        nonlocal table, first
+        index = 2 * (k - first)
+        if 0 <= index < 2 * chunk - 1:
+            return table, index
+        times = np.empty(2 * chunk + 1)
+        times[::2] = np.arange(k, k + chunk + 1) * h  # t = k h, as the steps' own
+        times[1::2] = times[:-1:2] + 0.5 * h  # t + h/2
+        table, first = stages.references(times), k
+        return table, 0
 
     def step(k, t, S):
-        out = np.empty(shape)
+        references, i = rows(k)
         half = t + 0.5 * h
-        stage(0, t, S, out)
+        if stages(0, t, h, S, work, out, references, i):
+            note(failed, stages.failures(Q, info))
         aba()
-        stage(1, half, S, out)
+        if stages(1, half, h, S, work, out, references, i + 1):
+            note(failed, stages.failures(Q, info))
         aba()
-        stage(2, half, S, out)
+        if stages(2, half, h, S, work, out, references, i + 1):
+            note(failed, stages.failures(Q, info))
         aba()
-        stage(3, (k + 1) * h, S, out)
+        if stages(3, (k + 1) * h, h, S, work, out, references, i + 2):
+            note(failed, stages.failures(Q, info))
         aba()
         S_next = np.empty(S.shape)
         rk4_sum(h, S, work, n, S_next)
-        return S_next, (out[:, :m], out[:, m : 2 * m], out[:, 2 * m :])
+        if limit is not None:
+            delivered()
+        return S_next, outputs
 
     def sample(k, t, S):
-        out = np.empty(shape)
-        stage(0, t, S, out)
-        return out[:, :m], out[:, m : 2 * m], out[:, 2 * m :]
+        if stages(0, t, h, S, work, out, *rows(k)):
+            note(failed, stages.failures(Q, info))
+        if limit is not None:
+            delivered()
+        return outputs
 
     return step, sample
 
