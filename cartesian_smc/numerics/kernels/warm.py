@@ -19,6 +19,11 @@ this process, before calling.
 from __future__ import annotations
 
 import multiprocessing
+import os
+import signal
+import sys
+
+from ...io.processes import die_with_parent
 
 __all__ = ["compile_beside"]
 
@@ -26,9 +31,11 @@ __all__ = ["compile_beside"]
 def compile_beside(here, there) -> None:
     """Run ``here()`` in this process while ``there()`` runs in a forked one, then ``there()`` here.
 
-    Where processes cannot be forked, or the forked one fails, ``there()``
-    compiles here: the outcome is the same, only later.  The forked process
-    is waited for (stopped at once if ``here()`` raises): none is left behind.
+    The forked process ignores SIGINT and dies with this one, as a pool's
+    workers (:mod:`cartesian_smc.io.processes`); it is waited for, or killed
+    at once if ``here()`` raises: none is left behind.  Off Linux (no fork
+    on Windows, fork unsafe on macOS once its frameworks are loaded), or if
+    the forked process fails, ``there()`` compiles here: the same kernels, later.
 
     Parameters
     ----------
@@ -36,12 +43,12 @@ def compile_beside(here, there) -> None:
         Warm-ups without arguments that call the kernels a run needs
         (module docstring: they must compile different kernels).
     """
-    if "fork" not in multiprocessing.get_all_start_methods():
+    if not sys.platform.startswith("linux"):
         here()
         there()
         return
-    child = multiprocessing.get_context("fork").Process(target=there, name="compile",
-                                                        daemon=True)
+    child = multiprocessing.get_context("fork").Process(
+        target=_forked, args=(there, os.getpid()), name="compile", daemon=True)
     child.start()
     try:
         here()
@@ -50,4 +57,11 @@ def compile_beside(here, there) -> None:
         raise
     finally:
         child.join()
+    there()
+
+
+def _forked(there, parent: int) -> None:
+    """``there()`` in the forked process of :func:`compile_beside`."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    die_with_parent(parent)
     there()
