@@ -1,19 +1,14 @@
-"""Kernels cache per version of their sources, never stale after an update; two-process warm-ups."""
+"""The compiled kernels cache per version of their sources, so an update never loads old code."""
 
 import importlib
 import inspect
-import multiprocessing
-import os
 import shutil
-import time
 
 import numba
-import pytest
 from numba.core import config
 from numba.core.registry import CPUDispatcher
 
 from cartesian_smc.numerics.kernels import cache
-from cartesian_smc.numerics.kernels.warm import compile_beside
 
 
 def _kernels():
@@ -60,20 +55,3 @@ def test_a_function_of_ones_own_keeps_numbas_cache_setting(tmp_path, monkeypatch
     assert config.CACHE_DIR == ""  # restored after the package's kernel was decorated
     own = numba.njit(cache=False)(lambda x: x + 2)
     assert kernel(1) == 2 and own(1) == 3
-
-
-def test_compile_beside_runs_the_second_warm_up_in_a_fork_then_here(tmp_path):
-    ran = []
-    compile_beside(lambda: ran.append("here"), lambda: (tmp_path / str(os.getpid())).touch())
-    pids = {int(p.name) for p in tmp_path.iterdir()}
-    assert ran == ["here"] and os.getpid() in pids and len(pids) == 2
-    assert not multiprocessing.active_children()
-
-
-def test_compile_beside_stops_the_fork_when_the_first_warm_up_raises():
-    def here():
-        raise KeyError("here")
-
-    with pytest.raises(KeyError):
-        compile_beside(here, lambda: time.sleep(60))
-    assert not multiprocessing.active_children()

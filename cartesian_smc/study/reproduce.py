@@ -46,7 +46,6 @@ from contextlib import contextmanager
 from ..io.files import output_folder, write_text
 from ..io.lanes import Lanes
 from ..io.processes import check_workers, result_of, worker_pool
-from ..numerics.kernels.warm import compile_beside
 from .building import build, run_batch
 from .metrics import chattering, strict_json, summarize
 from .report import sliding_diagnostics
@@ -77,13 +76,12 @@ def _pool(workers: int):
     """The lanes of one worker pool for the whole of :func:`reproduce` (None for ``workers`` ≤ 1).
 
     The modules every phase needs are imported first, and the compiled kernels
-    loaded by a run of 0.1 s and its sweep row (the stages, the metrics'
-    kinematics) and by one call of the law and of S_e (the Python loop's), so
-    that the workers, forked from this process, do neither once each.  The
-    first time after installing numba compiles them there, the run's kernels
-    here while a forked process compiles the law's
-    (:func:`~cartesian_smc.numerics.kernels.warm.compile_beside`: numba
-    compiles one kernel at a time per process).
+    loaded by a run of 0.1 s, its sweep row and its S_e (the stages, the
+    metrics' kinematics, the surfaces: every kernel a run of the report calls),
+    so that the workers, forked from this process, do neither once each (the
+    first time after installing numba compiles them here).  The law's batched
+    kernel (``sliding_law``, the Python loop's) is not among them: the report's
+    runs of Case 2 and the TBG, saturated ones included, take the compiled stages.
     The workers are forked here, by a first task, before the benchmark's
     thread starts (a pool forks all of them at its first task): a process forked
     while another thread holds an import's lock inherits the lock held, and its
@@ -95,20 +93,10 @@ def _pool(workers: int):
     from .scenario import Scenario
     from .sweep.rows import outcome_columns
 
-    true, controller, _ = built = build(Scenario("case2"))  # the kernels both warm-ups share
-
-    def stages():  # the compiled stages and the sweep row's kinematics
-        ((result, plant),) = run_batch([Scenario("case2", dt=1e-3, duration=0.1)],
-                                       with_plants=True)
-        outcome_columns("case2", result, plant)
-
-    def law():  # the Python loop's law (the benchmark's saturated runs) and S_e
-        x, xdot = true.position(built.q0), true.task_velocity(built.q0, built.v0)
-        z = controller.initial_state(built.q0, built.v0, x, xdot)
-        controller.torque(0.0, built.q0, built.v0, x, xdot, z)
-        controller.sliding_surface(0.0, x, xdot, z)
-
-    compile_beside(stages, law)
+    ((result, plant),) = run_batch([Scenario("case2", dt=1e-3, duration=0.1)],
+                                   with_plants=True)
+    outcome_columns("case2", result, plant)
+    build(Scenario("case2"))[1].sliding_error(result)  # the controller's S_e
     if workers <= 1:
         yield None
         return
