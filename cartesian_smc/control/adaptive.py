@@ -23,7 +23,7 @@ import numpy as np
 
 from ..model.dynamics import reference_regressors
 from ..model.tasks import TaskRows
-from ..numerics.batching import shared, stack
+from ..numerics.batching import Latest, shared, stack
 from .base import Controller
 from .gain_space import Gain
 from .gains import diagonal_gain
@@ -37,7 +37,7 @@ class _AdaptiveLaw:
 
     def __init__(self, controllers):
         models = [c.model for c in controllers]
-        self._reference = shared([c.trajectory for c in controllers])
+        self._reference = Latest(shared([c.trajectory for c in controllers]))
         self._alpha = stack(controllers, "alpha")
         self._K_d = stack(controllers, "K_d")
         self._minus_Gamma = stack(controllers, "_minus_Gamma")

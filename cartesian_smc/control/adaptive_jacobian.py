@@ -71,15 +71,13 @@ import pinocchio as pin
 
 from ..model.dynamics import reference_regressors
 from ..model.tasks import along_axes, skew
-from ..numerics.batching import shared, stack
+from ..numerics.batching import Latest, shared, stack
 from .base import Controller
 from .gain_space import Gain
 from .gains import diagonal_gain
 from .nullspace import NullSpaceRows, redundancy_for, reference_acceleration, reference_velocity
 
 __all__ = ["AdaptiveJacobian", "LinkScales", "LinkRows"]
-
-_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
 class LinkScales:
@@ -116,6 +114,12 @@ class LinkScales:
             terms.append((int(frame.parentJoint), frame.placement.translation.copy(), "task"))
         self.parents = [t[0] for t in terms]
         self.translations = [t[1] for t in terms]
+        #: per parameter, the velocity columns of the joints supporting its parent, (p, n):
+        #: its parent's J_ω and J̇_ω are those of the whole chain's there, zero elsewhere
+        self.columns = np.zeros((len(terms), robot.n), dtype=bool)
+        for j, parent in enumerate(self.parents):
+            for joint in model.supports[parent][1:]:  # the universe's first
+                self.columns[j, model.joints[joint].idx_v] = True
         self._translations = np.array(self.translations).reshape(-1, 3)
         self.labels = [f"scale[{t[2]}]" for t in terms]
         self.p = len(terms)
@@ -145,6 +149,7 @@ class LinkRows:
     def __init__(self, scales):
         self._calls = [(s.robot.model, s.robot.threads, s.parents) for s in scales]
         self._translations = np.array([s._translations for s in scales])  # t̂_j, (B, p, 3)
+        self._columns = np.array([s.columns for s in scales])[:, :, None, None]  # (B, p, 1, 1, n)
         self._task = scales[0].robot.task
         self._p, self._n = scales[0].p, scales[0].robot.n
 
@@ -161,17 +166,18 @@ class LinkRows:
         Y_k : ndarray, shape (B, m, p)
         J_terms, J_dot_terms : ndarray, shape (B, p, m, n)
         """
-        rotations, jacobians = [], []  # per parent: R, then J_ω and its time variation
-        for (model, threads, parents), q, v in zip(self._calls, Q, V, strict=True):
+        B, p, n = len(Q), self._p, self._n
+        R = np.empty((B, p, 3, 3))  # per parent: R
+        chain = np.empty((B, 1, 2, 3, n))  # the chain's J_ω and its time variation
+        for b, (model, threads, parents) in enumerate(self._calls):
             data = threads.data  # this thread's
-            pin.computeJointJacobiansTimeVariation(model, data, q, v)
-            for p in parents:
-                rotations.append(data.oMi[p].rotation)
-                jacobians.append(pin.getJointJacobian(model, data, p, _LWA)[3:])
-                jacobians.append(pin.getJointJacobianTimeVariation(model, data, p, _LWA)[3:])
-        B, p = len(Q), self._p
-        R = np.array(rotations).reshape(B, p, 3, 3)
-        W = np.array(jacobians).reshape(B, p, 2, 3, self._n)
+            pin.computeJointJacobiansTimeVariation(model, data, Q[b], V[b])
+            oMi, Rb = data.oMi, R[b]
+            for j, k in enumerate(parents):
+                Rb[j] = oMi[k].rotation
+            chain[b, 0, 0], chain[b, 0, 1] = data.J[3:], data.dJ[3:]
+        # each parent's LOCAL_WORLD_ALIGNED J_ω, J̇_ω (Pinocchio's getJointJacobian's values)
+        W = np.where(self._columns, chain, 0.0)
         Jw, dJw = W[:, :, 0], W[:, :, 1]
         c = np.matvec(R, self._translations)  # c_j = R_parent t̂_j, shape (B, p, 3)
         S = skew(c)
@@ -192,11 +198,12 @@ class _AdaptiveJacobianLaw:
     def __init__(self, controllers):
         self._estimates = [c.estimate for c in controllers]
         self._links = LinkRows([c.scales for c in controllers])
-        self._reference = shared([c.trajectory for c in controllers])
+        self._reference = Latest(shared([c.trajectory for c in controllers]))
         self._p = controllers[0]._p
         self._alpha, self._K = stack(controllers, "alpha"), stack(controllers, "K")
         self._K_p, self._K_v = stack(controllers, "K_p"), stack(controllers, "K_v")
         self._L_d, self._L_k = stack(controllers, "L_d"), stack(controllers, "L_k")
+        self._K_pv = self._K_p + self._alpha * self._K_v  # K_p + α K_v of (A5)
         self._rcond_min = stack(self._estimates, "rcond_min")
         self._null = NullSpaceRows.of(controllers, self._estimates)
 
@@ -214,7 +221,7 @@ class _AdaptiveJacobianLaw:
         dx = X - x_d
         dxdot_hat = np.matvec(Y_k, theta_k) - xdot_d  # (A1)
         alpha, K_v, K_p = self._alpha, self._K_v, self._K_p
-        theta_k_dot = self._L_k * np.vecmat((K_p + alpha * K_v) * dx, Y_k)  # (A5)
+        theta_k_dot = self._L_k * np.vecmat(self._K_pv * dx, Y_k)  # (A5)
         J_hat = _combine(theta_k, J_terms)  # Ĵ = Σ θ̂_j J_j
         J_hat_dot = _combine(theta_k_dot, J_terms) + _combine(theta_k, dJ_terms)
         X_r = xdot_d - alpha * dx

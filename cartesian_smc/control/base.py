@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..model.tasks import TaskRows
-from ..numerics.batching import shared, single, stack
+from ..numerics.batching import Latest, shared, single, stack
 from .gains import diagonal_gain
 from .nullspace import NullSpaceRows, redundancy_for
 
@@ -109,7 +109,7 @@ class EstimateRows:
 
     def __init__(self, controllers):
         self.robots = [c.estimate for c in controllers]
-        self.reference = shared([c.trajectory for c in controllers])
+        self.reference = Latest(shared([c.trajectory for c in controllers]))  # x_d, ẋ_d, ẍ_d at t
         self.rcond_min = stack(self.robots, "rcond_min")
         self._first = self.robots[0]
         self._tasks = TaskRows([r.task for r in self.robots])

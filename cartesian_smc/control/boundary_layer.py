@@ -56,7 +56,7 @@ class _BoundaryLayerLaw:
         s = V - v_r  # (B2)
         model = np.matvec(reference_regressors(rows.robots, Q, V, v_r, a_r), self._theta)
         k = self._eta + self._beta * np.abs(model)  # (B4)
-        U = model - self._K_D * s - k * np.clip(s / self._phi, -1.0, 1.0)  # (B3)
+        U = model - self._K_D * s - k * np.minimum(np.maximum(s / self._phi, -1.0), 1.0)  # (B3)
         return U, rows.no_state(), factors.failures
 
 

@@ -127,18 +127,20 @@ def reference_regressors(robots, Q, V, V_r, A_r):
     """
     plus, minus = V + V_r, V - V_r
     zero = np.zeros(robots[0].n)
+    regressor = pin.computeJointTorqueRegressor
     if Q.ndim == 1:
         model, data = robots[0].model, robots[0].data
-        Y = pin.computeJointTorqueRegressor(model, data, Q, zero, A_r)
-        Y_plus = pin.computeJointTorqueRegressor(model, data, Q, plus, zero)
-        Y_minus = pin.computeJointTorqueRegressor(model, data, Q, minus, zero)
+        Y = regressor(model, data, Q, zero, A_r)
+        Y_plus = regressor(model, data, Q, plus, zero)
+        Y_minus = regressor(model, data, Q, minus, zero)
     else:
-        Y, Y_plus, Y_minus = np.empty((3, len(Q), robots[0].n, robots[0].n_parameters))
-        for b, robot in enumerate(robots):
-            model, data = robot.model, robot.data
-            Y[b] = pin.computeJointTorqueRegressor(model, data, Q[b], zero, A_r[b])
-            Y_plus[b] = pin.computeJointTorqueRegressor(model, data, Q[b], plus[b], zero)
-            Y_minus[b] = pin.computeJointTorqueRegressor(model, data, Q[b], minus[b], zero)
+        Y, Y_plus, Y_minus = [], [], []
+        for robot, q, a, v_plus, v_minus in zip(robots, Q, A_r, plus, minus, strict=True):
+            model, data = robot.model, robot.threads.data
+            Y.append(regressor(model, data, q, zero, a))
+            Y_plus.append(regressor(model, data, q, v_plus, zero))
+            Y_minus.append(regressor(model, data, q, v_minus, zero))
+        Y, Y_plus, Y_minus = np.array(Y), np.array(Y_plus), np.array(Y_minus)
     # polarization of the Christoffel form: C(q, q̇) q̇_r = ¼[h(q̇ + q̇_r) − h(q̇ − q̇_r)]
     return Y + 0.25 * (Y_plus - Y_minus)
 

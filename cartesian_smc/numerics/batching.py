@@ -11,7 +11,9 @@ what the laws share; each helper built for one row returns unbatched values:
   :func:`sample` evaluates one at many times at once (the reference tables of
   compiled stages, the desired path of a result);
 * :func:`stack` stacks a per-run attribute into an array of shape (B, ...);
-* :class:`RowLaw` runs, row by row, a controller that has no batched law.
+* :class:`RowLaw` runs, row by row, a controller that has no batched law;
+* :class:`Latest` keeps a function of time's last value (an RK4 step asks for
+  t + h/2 twice, and its t + h is often the next step's t).
 
 A law's evaluation ``law(t, Q, V, X, Xdot, Z) -> (U, Zdot, failures)`` takes
 arrays of shape (B, ·), or (·,) for a law built for one run, and returns the
@@ -24,7 +26,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["ExactRepr", "Shared", "shared", "sample", "key", "stack", "RowLaw", "single"]
+__all__ = ["ExactRepr", "Shared", "shared", "sample", "key", "stack", "RowLaw", "single",
+           "Latest"]
 
 
 def key(function):
@@ -142,6 +145,28 @@ class RowLaw:
             except Exception as exc:  # noqa: BLE001 - the row leaves the batch with its error
                 failures[b] = exc
         return U, Zdot, failures
+
+
+class Latest:
+    """A function of time that keeps its last value and returns it while t does not change.
+
+    The values are the function's own (the same arrays, not to be written to).
+
+    Parameters
+    ----------
+    function : callable
+        ``function(t)``, a function of time alone (a trajectory, a :class:`Shared`).
+    """
+
+    def __init__(self, function):
+        self._function = function
+        self._last = (None, None)  # (t, value), replaced whole: safe between threads
+
+    def __call__(self, t):
+        last = self._last
+        if last[0] != t:
+            last = self._last = (t, self._function(t))
+        return last[1]
 
 
 def single(law, t, q, v, x, xdot, z):

@@ -129,7 +129,9 @@ class _Plants:
 
     def applied(self, U):
         """The torques the actuators deliver: U clipped at the effort limits where saturating."""
-        return U if self._limit is None else np.clip(U, self._low, self._limit)
+        if self._limit is None:
+            return U
+        return np.minimum(np.maximum(U, self._low), self._limit)  # np.clip's values, cheaper
 
     def net(self, U, V):
         """U minus the joint friction F_v q̇ + F_c sgn(q̇), where there is friction."""
