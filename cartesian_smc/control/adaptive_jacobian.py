@@ -222,8 +222,9 @@ class _AdaptiveJacobianLaw:
         dxdot_hat = np.matvec(Y_k, theta_k) - xdot_d  # (A1)
         alpha, K_v, K_p = self._alpha, self._K_v, self._K_p
         theta_k_dot = self._L_k * np.vecmat(self._K_pv * dx, Y_k)  # (A5)
-        J_hat = _combine(theta_k, J_terms)  # Ĵ = Σ θ̂_j J_j
-        J_hat_dot = _combine(theta_k_dot, J_terms) + _combine(theta_k, dJ_terms)
+        J_terms, dJ_terms, shape = _flat(J_terms), _flat(dJ_terms), J_terms.shape[-2:]
+        J_hat = _combine(theta_k, J_terms, shape)  # Ĵ = Σ θ̂_j J_j
+        J_hat_dot = _combine(theta_k_dot, J_terms, shape) + _combine(theta_k, dJ_terms, shape)
         X_r = xdot_d - alpha * dx
         v_r, factors = reference_velocity(self._null, J_hat, Q, self._rcond_min, "Ĵ", {}, X_r)
         b = xddot_d - alpha * (Xdot - xdot_d) - np.matvec(J_hat_dot, v_r)
@@ -297,8 +298,12 @@ class AdaptiveJacobian(Controller):
         return np.concatenate((self.estimate.theta, np.ones(self.scales.p)))
 
 
-def _combine(theta, terms):
-    """Σ_j θ_j terms[j] per row: theta (..., p), terms (..., p, m, n) -> (..., m, n)."""
+def _flat(terms):
+    """terms (..., p, m, n) as (..., p, m·n), for :func:`_combine`."""
     shape = terms.shape
-    flat = terms.reshape(*shape[:-2], shape[-2] * shape[-1])
-    return np.vecmat(theta, flat).reshape(*shape[:-3], *shape[-2:])
+    return terms.reshape(*shape[:-2], shape[-2] * shape[-1])
+
+
+def _combine(theta, flat, shape):
+    """Σ_j θ_j terms[j] per row: theta (..., p), flat terms (..., p, m·n) -> (..., m, n)."""
+    return np.vecmat(theta, flat).reshape(*flat.shape[:-2], *shape)

@@ -114,6 +114,7 @@ class EstimateRows:
         self._first = self.robots[0]
         self._tasks = TaskRows([r.task for r in self.robots])
         self._zero = np.zeros((0,) if len(controllers) == 1 else (len(controllers), 0))
+        self._bound = {}  # method name: the rows' bound methods (of :meth:`each`)
 
     def jacobian(self, Q):
         """(Ĵ, failures) at Q."""
@@ -133,9 +134,10 @@ class EstimateRows:
         """``getattr(robot, method)(*row)`` per row (ĝ, RNEA): shape (B, ...), or one unbatched."""
         if arrays[0].ndim == 1:
             return getattr(self._first, method)(*arrays)
-        return np.array(
-            [getattr(r, method)(*(a[b] for a in arrays)) for b, r in enumerate(self.robots)]
-        )
+        calls = self._bound.get(method)
+        if calls is None:
+            calls = self._bound[method] = [getattr(r, method) for r in self.robots]
+        return np.array([call(*row) for call, *row in zip(calls, *arrays, strict=True)])
 
     def no_state(self):
         """ż of a stateless controller: shape (B, 0), or (0,) unbatched."""

@@ -153,7 +153,7 @@ class RowFactors:
         A3 = np.ascontiguousarray(A[None] if self._one else A, dtype=float)
         B, n = A3.shape[0], A3.shape[1]
         self._shape = (B, n)
-        if np.ndim(rcond_min) == 0:
+        if isinstance(rcond_min, float) or np.ndim(rcond_min) == 0:
             limits = np.full(B, float(rcond_min))
         else:
             limits = np.ascontiguousarray(rcond_min, dtype=float)
