@@ -7,6 +7,7 @@ must not increase (the derivation is in the module docstring of
 """
 
 import numpy as np
+import pinocchio as pin
 
 from cartesian_smc import paper_arm
 from cartesian_smc.control import AdaptiveJacobian
@@ -71,3 +72,23 @@ def test_the_lyapunov_function_does_not_increase_along_an_ideal_closed_loop():
     # −4.5e-5 J); the former update on K_v(Δẋ̂ + αΔx) rises by up to +6.1e-6 J on this run
     assert V[-1] < V[0] - 5.0
     assert np.diff(V).max() <= 1e-12 * V[0]
+
+
+def test_the_link_terms_read_each_parents_jacobian_from_the_chains_columns():
+    """J_ω, J̇_ω of each parent, taken from the chain's columns that support it, are
+    Pinocchio's LOCAL_WORLD_ALIGNED getJointJacobian(TimeVariation) bit for bit."""
+    robot = paper_arm(gravity="normal").with_parameter_error(0.5, 0.2)
+    scales = AdaptiveJacobian(robot, Circle(), **GAINS).scales
+    model, data, lwa = robot.model, robot.model.createData(), pin.LOCAL_WORLD_ALIGNED
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        q, v = rng.normal(0, 2, robot.n), rng.normal(0, 3, robot.n)
+        pin.computeJointJacobiansTimeVariation(model, data, q, v)
+        for columns, parent in zip(scales.columns, scales.parents, strict=True):
+            for chain, reference in (
+                (data.J, pin.getJointJacobian(model, data, parent, lwa)),
+                (data.dJ, pin.getJointJacobianTimeVariation(model, data, parent, lwa)),
+            ):
+                taken = np.where(columns, chain[3:], 0.0)
+                assert np.array_equal(taken, reference[3:])
+                assert np.array_equal(np.signbit(taken), np.signbit(reference[3:]))

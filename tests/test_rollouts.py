@@ -7,7 +7,7 @@ import pytest
 from cartesian_smc.control import SlidingModeCartesian, TimeBaseGenerator
 from cartesian_smc.errors import SimulationError, SingularJacobianError
 from cartesian_smc.model.tasks import TaskRows
-from cartesian_smc.numerics.batching import Shared, key
+from cartesian_smc.numerics.batching import Latest, Shared, key
 from cartesian_smc.sim.rollouts import Run, simulate_batch
 from cartesian_smc.sim.steppers import law_of
 from cartesian_smc.study import (
@@ -305,3 +305,11 @@ def test_realistic_conditions_on_continuous_joints_that_change_nothing_give_the_
     model = build(base)[0].model
     for q in noisy.q[::50]:
         np.testing.assert_allclose(pin.normalize(model, q), q, atol=1e-12)
+
+
+def test_latest_keeps_the_last_value_while_t_holds():
+    calls = []
+    latest = Latest(lambda t: calls.append(t) or (t, 2 * t))
+    assert latest(0.5) == (0.5, 1.0) and latest(0.5) == (0.5, 1.0)
+    assert latest(1.0) == (1.0, 2.0) and latest(0.5) == (0.5, 1.0)
+    assert calls == [0.5, 1.0, 0.5]
