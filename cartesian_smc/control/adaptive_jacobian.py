@@ -204,6 +204,7 @@ class _AdaptiveJacobianLaw:
         self._K_p, self._K_v = stack(controllers, "K_p"), stack(controllers, "K_v")
         self._L_d, self._L_k = stack(controllers, "L_d"), stack(controllers, "L_k")
         self._K_pv = self._K_p + self._alpha * self._K_v  # K_p + α K_v of (A5)
+        self._minus_L_d = -self._L_d  # −L_d of (A5)
         self._rcond_min = stack(self._estimates, "rcond_min")
         self._null = NullSpaceRows.of(controllers, self._estimates)
 
@@ -233,7 +234,7 @@ class _AdaptiveJacobianLaw:
         Y_d = reference_regressors(self._estimates, Q, V, v_r, a_r)
         feedback = np.vecmat(K_v * dxdot_hat + K_p * dx, J_hat)  # Ĵᵀ(K_v Δẋ̂ + K_p Δx)
         U = np.matvec(Y_d, theta_d) - self._K * s - feedback  # (A4)
-        Zdot = np.concatenate((-self._L_d * np.vecmat(s, Y_d), theta_k_dot), axis=-1)  # (A5)
+        Zdot = np.concatenate((self._minus_L_d * np.vecmat(s, Y_d), theta_k_dot), axis=-1)  # (A5)
         return U, Zdot, factors.failures
 
 
