@@ -12,6 +12,7 @@ would have alone.  Gains missing from a scenario come from
 from __future__ import annotations
 
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 
@@ -62,15 +63,7 @@ def build(scenario: Scenario) -> Built:
     s = scenario
     paper = s.robot == "paper"
     gravity = s.gravity or (DEFAULT_GRAVITY if paper else "world")
-    true = load_robot(
-        s.robot,
-        frame=s.frame or None,
-        task=s.task or None,
-        offset=s.offset or None,
-        gravity=gravity,
-        lock=s.lock or None,
-    )
-    home = home_configuration(s.robot, true)
+    true, home = _true_robot(s, gravity)
     if paper and not s.trajectory:
         trajectory = Circle(period=s.period)  # the paper's circle
     else:
@@ -101,6 +94,45 @@ def build(scenario: Scenario) -> Built:
     check_workspace(true, trajectory, s.duration, q0)
     controller = make_controller(s, estimate, trajectory, g, redundancy)
     return Built(true, controller, trajectory, q0, v0, g, gravity)
+
+
+#: Most true robots :func:`_true_robot` keeps (the oldest goes first).
+TRUE_ROBOTS = 32
+_TRUE = {}
+
+
+def _true_robot(scenario: Scenario, gravity: str) -> tuple:
+    """(true robot, home) of a scenario, built once per process for each robot definition.
+
+    The robot (name or URDF file, frame, task, offset, gravity, locks) is built
+    by :func:`~cartesian_smc.model.robots.load_robot` the first time and shared
+    by the scenarios that define it alike after that (a sweep's points differ in
+    their estimates, not their plant): nothing changes a built robot (its
+    variants are new robots), and rows that share a plant share its Pinocchio
+    work in a batch anyway (:meth:`~cartesian_smc.model.robot.Robot.exact_key`).
+    A URDF file is built again when it changes (its path, size and time are in
+    the key).  The home is a copy: a caller may change it.
+    """
+    s = scenario
+    key = (s.robot, s.frame, s.task, s.offset, gravity, s.lock)
+    if s.robot.endswith(".urdf"):
+        path = Path(s.robot)
+        stat = path.stat() if path.is_file() else None  # load_robot names a missing file
+        key += (str(path.resolve()), stat and (stat.st_mtime_ns, stat.st_size))
+    if key not in _TRUE:
+        true = load_robot(
+            s.robot,
+            frame=s.frame or None,
+            task=s.task or None,
+            offset=s.offset or None,
+            gravity=gravity,
+            lock=s.lock or None,
+        )
+        if len(_TRUE) >= TRUE_ROBOTS:
+            del _TRUE[next(iter(_TRUE))]
+        _TRUE[key] = true, home_configuration(s.robot, true)
+    true, home = _TRUE[key]
+    return true, home.copy()
 
 
 def _runnable(scenario: Scenario, built) -> Run:

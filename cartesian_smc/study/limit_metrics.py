@@ -20,6 +20,8 @@ and joints whose velocity limit is zero or missing, are left out (NaN).
 
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 
 from ..numerics.generalised import GeneralisedInverse
@@ -58,7 +60,7 @@ def limit_summary(result, robot, samples: int = SAMPLES) -> dict:
         speed = np.where(speed_limit > 0, np.abs(v).max(axis=0) / speed_limit, np.nan)
     rows = np.unique(np.linspace(0, len(q) - 1, min(samples, len(q))).astype(int))
     # one stacked SVD (LAPACK per matrix: the numbers of one call each)
-    sigma = np.linalg.svd(np.array([robot.jacobian(q[k]) for k in rows]), compute_uv=False)
+    sigma = np.linalg.svd(_jacobians(robot, q[rows]), compute_uv=False)
     w = float(np.prod(sigma, axis=1).min())
     rcond = float((sigma[:, -1] / sigma[:, 0]).min())
     names = robot.joint_names
@@ -80,6 +82,31 @@ def limit_summary(result, robot, samples: int = SAMPLES) -> dict:
         "min_jacobian_rcond": rcond,
         "null_space_posture_error_rad": posture,
     }
+
+
+#: Each robot's :class:`~cartesian_smc.model.tasks.rows.TaskRows` of its task repeated, by
+#: the number of samples (the robots of a process's runs are shared: built once each).
+_SAMPLED = weakref.WeakKeyDictionary()
+
+
+def _jacobians(robot, Q) -> np.ndarray:
+    """The task Jacobians at the configurations Q (shape (k, nq)): shape (k, m, n).
+
+    One compiled call for the k samples, whose rows are the numbers of
+    ``robot.jacobian`` at each (a batch row is a batch of one's); a sample it
+    cannot evaluate raises that method's error.
+    """
+    from ..model.tasks.rows import TaskRows
+
+    if not np.all(np.isfinite(Q)):
+        return np.array([robot.jacobian(q) for q in Q])  # the error names what is wrong
+    by_count = _SAMPLED.setdefault(robot, {})
+    if len(Q) not in by_count:
+        by_count[len(Q)] = TaskRows([robot.task] * len(Q))
+    J, failures = by_count[len(Q)].jacobian(Q)
+    if failures:
+        raise next(iter(failures.values()))
+    return J
 
 
 def limit_warnings(summary: dict, joint_names) -> list:

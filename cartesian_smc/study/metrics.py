@@ -47,6 +47,7 @@ __all__ = [
     "steady_window",
     "ripple",
     "ripple_signal",
+    "ripple_signals",
     "ripple_cutoff",
     "chattering",
     "total_variation",
@@ -152,12 +153,48 @@ def ripple_signal(t, u, cutoff: float) -> np.ndarray:
     return sosfiltfilt(sos, u, axis=0, padtype="odd", padlen=padlen)
 
 
+def _measured(dt: float, count: int, cutoff: float) -> bool:
+    """Whether a ripple above ``cutoff`` (Hz) is measured in ``count`` samples ``dt`` apart
+    (below 0.9 of Nyquist, 30 samples at least)."""
+    return cutoff < 0.9 * (0.5 / dt) and count >= 30
+
+
+def ripple_signals(results, decades: float = RIPPLE_DECADES) -> list:
+    """:func:`ripple_signal` of each result's torques at its cut-off, filtered together.
+
+    The torques of results of one length, step and cut-off
+    (:func:`ripple_cutoff`) are filtered as the columns of one array, one call
+    for them all: the filter runs along each column alone, so each result's
+    numbers are those of its own call.  None for an entry that is not a result
+    or whose ripple is not measured (see :func:`ripple`).
+    """
+    signals = [None] * len(results)
+    groups = {}
+    for k, result in enumerate(results):
+        t = getattr(result, "t", None)
+        if t is None or len(t) < 2:
+            continue
+        dt, cutoff = float(t[1] - t[0]), ripple_cutoff(result, decades)
+        if _measured(dt, len(t), cutoff):
+            groups.setdefault((len(t), dt, cutoff), []).append(k)
+    for members in groups.values():
+        first = results[members[0]]
+        u = [results[k].u for k in members]
+        high = ripple_signal(first.t, np.concatenate(u, axis=1), ripple_cutoff(first, decades))
+        ends = np.cumsum([part.shape[1] for part in u])
+        for k, start, end in zip(members, ends - ends[0], ends, strict=True):
+            signals[k] = high[:, start:end]
+    return signals
+
+
 def ripple_cutoff(result, decades: float = RIPPLE_DECADES) -> float:
     """The ripple cut-off (Hz) of a run: ``decades`` decades above its fundamental."""
     return _fundamental(result) * 10.0**decades
 
 
-def ripple(t, u, steady, fundamental: float, limits=None, decades: float = RIPPLE_DECADES) -> dict:
+def ripple(
+    t, u, steady, fundamental: float, limits=None, decades: float = RIPPLE_DECADES, high=None
+) -> dict:
     """Torque ripple above ``decades`` decades over ``fundamental`` (see the module docstring).
 
     Parameters
@@ -174,6 +211,9 @@ def ripple(t, u, steady, fundamental: float, limits=None, decades: float = RIPPL
         Effort limits (N·m); 0 or absent: the joint has none.
     decades : float, optional
         Cut-off f_c = fundamental · 10**decades.
+    high : ndarray, shape (N, n), optional
+        :func:`ripple_signal` of ``u`` at that cut-off, when the caller has it
+        (:func:`ripple_signals`).
 
     Returns
     -------
@@ -187,10 +227,10 @@ def ripple(t, u, steady, fundamental: float, limits=None, decades: float = RIPPL
     n = u.shape[1]
     nan = np.full(n, np.nan)
     limits = np.zeros(n) if limits is None or not len(limits) else np.asarray(limits, float)
-    if cutoff >= 0.9 * (0.5 / dt) or len(t) < 30:
+    if not _measured(dt, len(t), cutoff):
         return {"cutoff_Hz": cutoff, "rms_Nm": nan, "peak_to_peak_Nm": nan,
                 "frequency_Hz": nan, "fraction": nan}
-    high = ripple_signal(t, u, cutoff)[steady]
+    high = (ripple_signal(t, u, cutoff) if high is None else high)[steady]
     rms = np.sqrt(np.mean(high**2, axis=0))
     peak_to_peak = high.max(axis=0) - high.min(axis=0)
     spectrum = np.abs(np.fft.rfft(high * np.hanning(len(high))[:, None], axis=0))
@@ -221,7 +261,7 @@ def transient_window(result) -> np.ndarray:
     return result.t <= result.t[0] + TRANSIENT_FRACTION * (result.t[-1] - result.t[0])
 
 
-def chattering(result, start: float | None = None, limits=None) -> dict:
+def chattering(result, start: float | None = None, limits=None, high=None) -> dict:
     """Torque total variation in two windows and the ripple after the transient, per joint.
 
     Returns
@@ -233,10 +273,12 @@ def chattering(result, start: float | None = None, limits=None) -> dict:
         against ``limits`` (N·m per joint; default the URDF effort limits the result
         recorded); ``chatters`` is True when the ripple's
         peak-to-peak exceeds :data:`CHATTERING_LIMIT_FRACTION` of the limit on any joint.
+        ``high`` is the ripple signal of the result's torques, when the caller has it
+        (:func:`ripple_signals`).
     """
     steady = steady_window(result, start)
     limits = result.effort_limit if limits is None else limits
-    r = ripple(result.t, result.u, steady, _fundamental(result), limits)
+    r = ripple(result.t, result.u, steady, _fundamental(result), limits, high=high)
     fraction = r["fraction"][np.isfinite(r["fraction"])]
     return {
         "total_variation": total_variation(result),
@@ -281,17 +323,21 @@ def effort_excess(result, limits) -> np.ndarray:
     return np.divide(peak, limits, out=np.full_like(peak, np.nan), where=limits > 0)
 
 
-def summarize(result, band: float = BAND, steady_start: float | None = None, limits=None) -> dict:
+def summarize(
+    result, band: float = BAND, steady_start: float | None = None, limits=None, high=None
+) -> dict:
     """All metrics of a run as a JSON-ready dict (SI units, errors in m).
 
     ``limits`` (N·m per joint; default the URDF effort limits the result
-    recorded) adds the peak torque's ratio to them and whether any is exceeded.
+    recorded) adds the peak torque's ratio to them and whether any is exceeded;
+    ``high`` is the ripple signal of its torques, when the caller has it
+    (:func:`ripple_signals`, a batch's filtered together).
     """
     if limits is None and len(result.effort_limit):
         limits = result.effort_limit
     e = error_norm(result)
     steady = steady_window(result, steady_start)
-    chat = chattering(result, steady_start, limits)
+    chat = chattering(result, steady_start, limits, high)
     summary = {
         "controller": result.controller,
         "status": result.status,

@@ -13,7 +13,8 @@ accepts (:data:`TRAJECTORIES`, :data:`ORIENTATIONS`), which
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field, replace
+from copy import deepcopy
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
 from ..control.protocol import controller_class, gain_names, is_custom
@@ -224,7 +225,10 @@ class Scenario:
 
     def as_dict(self) -> dict:
         """JSON-ready settings (lists for vectors; see :meth:`from_dict`)."""
-        d = asdict(self)
+        # the fields one by one (``dataclasses.asdict`` copies every value recursively,
+        # most of them to be replaced here): only the trajectory's settings are copied
+        d = {name: getattr(self, name) for name in _FIELDS}
+        d["trajectory"] = deepcopy(self.trajectory)
         d["gains"] = {k: _listed(v) for k, v in self.gains.items()}
         for key in ("offset", "start_offset", "q0", "v0", "lock"):
             d[key] = list(d[key])
@@ -251,6 +255,9 @@ class Scenario:
         gains = {k: _tupled(v) for k, v in settings.pop("gains", {}).items()}
         return cls(**settings, gains=gains, conditions=Conditions(**conditions))
 
+
+#: The names of a scenario's fields, in order (:meth:`Scenario.as_dict`).
+_FIELDS = tuple(f.name for f in fields(Scenario))
 
 #: The fields of a scenario that define its task (robot, task, trajectory, start), which
 #: ``compare --scenario`` takes from a file.

@@ -13,6 +13,7 @@ import hashlib
 import json
 import math
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 
 import numpy as np
 
@@ -77,8 +78,9 @@ class Point:
     values: dict
     scenario: Scenario = field(repr=False)
 
-    @property
+    @cached_property
     def point_id(self) -> str:
+        """Digest of the point's scenario (what makes a rerun skip it), computed once."""
         text = json.dumps(self.scenario.as_dict(), sort_keys=True)
         return hashlib.sha1(text.encode()).hexdigest()[:16]
 

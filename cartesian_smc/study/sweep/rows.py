@@ -61,9 +61,12 @@ def run_points(points) -> list:
 
     A point's row is the same whichever points it runs with.
     """
+    from ..metrics import ripple_signals
+
     ran = run_batch([p.scenario for p in points], with_plants=True)
-    return [point_row(point, outcome_columns(point.controller, outcome, plant))
-            for point, (outcome, plant) in zip(points, ran, strict=True)]
+    highs = ripple_signals([outcome for outcome, _ in ran])  # one filter call for the batch
+    return [point_row(point, outcome_columns(point.controller, outcome, plant, high))
+            for point, (outcome, plant), high in zip(points, ran, highs, strict=True)]
 
 
 def point_row(point: Point, columns: dict) -> dict:
@@ -75,20 +78,21 @@ def point_row(point: Point, columns: dict) -> dict:
     return row
 
 
-def outcome_columns(controller: str, outcome, plant) -> dict:
+def outcome_columns(controller: str, outcome, plant, high=None) -> dict:
     """The status, reason, metric and verdict columns of a run's outcome.
 
     ``outcome`` and ``plant`` are what :func:`~cartesian_smc.study.run_batch` gives
     for the run with ``with_plants``: its result, or the exception that stopped or
     refused it (a row with its status and reason, never an exception), and the true
-    robot it ran on.
+    robot it ran on.  ``high`` is the ripple signal of its torques, when the caller
+    filtered the batch's together (:func:`~cartesian_smc.study.metrics.ripple_signals`).
     """
     row = {k: math.nan for k in _METRICS}
     row.update(status="complete", reason="", chatters=False, meets_claim=False)
     try:
         if isinstance(outcome, BaseException):
             raise outcome
-        row.update(_outcome(controller, outcome, plant))
+        row.update(_outcome(controller, outcome, plant, high))
     except SimulationError as exc:
         singular = isinstance(exc.__cause__, SingularJacobianError)
         row.update(status="singular" if singular else "diverged", reason=str(exc))
@@ -101,13 +105,14 @@ def outcome_columns(controller: str, outcome, plant) -> dict:
     return row
 
 
-def _outcome(controller: str, result, plant) -> dict:
-    """The metric columns and the claim verdict of a completed run on the robot ``plant``."""
+def _outcome(controller: str, result, plant, high=None) -> dict:
+    """The metric columns and the claim verdict of a completed run on the robot ``plant``
+    (``high``: the ripple signal of its torques, or None)."""
     from ..limit_metrics import limit_summary
     from ..metrics import error_norm, summarize
     from ..report import REPRODUCED, claim_case1, claim_case2, claim_tbg
 
-    m = summarize(result)
+    m = summarize(result, high=high)
     limits = limit_summary(result, plant, samples=ROW_SAMPLES)
     speed = np.asarray(limits["peak_speed_over_limit"], dtype=float)
     speed = float(speed[np.isfinite(speed)].max()) if np.isfinite(speed).any() else math.nan
