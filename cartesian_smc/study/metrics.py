@@ -165,22 +165,29 @@ def ripple_signals(results, decades: float = RIPPLE_DECADES) -> list:
     The torques of results of one length, step and cut-off
     (:func:`ripple_cutoff`) are filtered as the columns of one array, one call
     for them all: the filter runs along each column alone, so each result's
-    numbers are those of its own call.  None for an entry that is not a result
-    or whose ripple is not measured (see :func:`ripple`).
+    numbers are those of its own call.  None for an entry that is not a
+    :class:`~cartesian_smc.io.result.Result` (an exception), whose ripple is not
+    measured (see :func:`ripple`), or whose group the filter refused (then
+    :func:`ripple` meets the refusal for that result alone).
     """
+    from ..io.result import Result
+
     signals = [None] * len(results)
     groups = {}
     for k, result in enumerate(results):
-        t = getattr(result, "t", None)
-        if t is None or len(t) < 2:
+        if not isinstance(result, Result) or len(result.t) < 2 or result.u.ndim != 2:
             continue
+        t = result.t
         dt, cutoff = float(t[1] - t[0]), ripple_cutoff(result, decades)
-        if _measured(dt, len(t), cutoff):
+        if _measured(dt, len(t), cutoff) and len(result.u) == len(t):
             groups.setdefault((len(t), dt, cutoff), []).append(k)
     for members in groups.values():
         first = results[members[0]]
         u = [results[k].u for k in members]
-        high = ripple_signal(first.t, np.concatenate(u, axis=1), ripple_cutoff(first, decades))
+        try:
+            high = ripple_signal(first.t, np.concatenate(u, axis=1), ripple_cutoff(first, decades))
+        except ValueError:  # e.g. not a number in the torques: each result meets it alone
+            continue
         ends = np.cumsum([part.shape[1] for part in u])
         for k, start, end in zip(members, ends - ends[0], ends, strict=True):
             signals[k] = high[:, start:end]
