@@ -44,18 +44,12 @@ def limit_summary(result, robot, samples: int = SAMPLES) -> dict:
     samples : int, optional
         Most samples at which the manipulability is taken (default :data:`SAMPLES`).
     """
-    model = robot.model
     # writable copies: a recorded result's arrays are read-only, and a read-only array
     # is another type to numba, whose kinematics would be compiled again for it
     q, v = np.array(result.q), np.array(result.v)
+    iq, iv, low, high, speed_limit = _limits(robot)
     margin = np.full(robot.n, np.nan)
-    for j in range(1, model.njoints):
-        joint = model.joints[j]
-        iq = joint.idx_q
-        low, high = model.lowerPositionLimit[iq], model.upperPositionLimit[iq]
-        if joint.nq == 1 and low < high:
-            margin[joint.idx_v] = np.minimum(q[:, iq] - low, high - q[:, iq]).min()
-    speed_limit = np.asarray(model.velocityLimit, dtype=float)
+    margin[iv] = np.minimum(q[:, iq] - low, high - q[:, iq]).min(axis=0, initial=np.inf)
     with np.errstate(divide="ignore", invalid="ignore"):
         speed = np.where(speed_limit > 0, np.abs(v).max(axis=0) / speed_limit, np.nan)
     rows = np.unique(np.linspace(0, len(q) - 1, min(samples, len(q))).astype(int))
@@ -85,8 +79,29 @@ def limit_summary(result, robot, samples: int = SAMPLES) -> dict:
 
 
 #: Each robot's :class:`~cartesian_smc.model.tasks.rows.TaskRows` of its task repeated, by
-#: the number of samples (the robots of a process's runs are shared: built once each).
+#: the number of samples, and its limits (:func:`_limits`): the robots of a process's runs
+#: are shared, built once each (:func:`~cartesian_smc.study.building.build`).
 _SAMPLED = weakref.WeakKeyDictionary()
+_LIMITS = weakref.WeakKeyDictionary()
+
+
+def _limits(robot) -> tuple:
+    """(idx_q, idx_v, lower, upper, velocity limits) of a robot's limited joints.
+
+    The joints with position limits (one coordinate, lower < upper): their
+    indices in q and in q̇ and their limits, shape (k,); the velocity limits of
+    every joint, shape (n,) (0: none).
+    """
+    if robot not in _LIMITS:
+        model = robot.model
+        lower, upper = np.array(model.lowerPositionLimit), np.array(model.upperPositionLimit)
+        joints = [model.joints[j] for j in range(1, model.njoints)]
+        limited = [j for j in joints if j.nq == 1 and lower[j.idx_q] < upper[j.idx_q]]
+        iq = np.array([j.idx_q for j in limited], dtype=int)
+        iv = np.array([j.idx_v for j in limited], dtype=int)
+        speed = np.asarray(model.velocityLimit, dtype=float).copy()
+        _LIMITS[robot] = iq, iv, lower[iq], upper[iq], speed
+    return _LIMITS[robot]
 
 
 def _jacobians(robot, Q) -> np.ndarray:
