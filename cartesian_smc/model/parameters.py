@@ -134,7 +134,7 @@ def model_with_parameter_error(
     its own (see :meth:`~cartesian_smc.model.robot.Robot.with_parameter_error`).
     The errors are not checked here.
     """
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(seed) if random else None  # a uniform error draws nothing
 
     def factor(e, size=None):
         return 1.0 + (rng.uniform(-abs(e), abs(e), size) if random else e)
