@@ -11,6 +11,7 @@ would have alone.  Gains missing from a scenario come from
 
 from __future__ import annotations
 
+import threading
 from dataclasses import replace
 from pathlib import Path
 
@@ -99,6 +100,7 @@ def build(scenario: Scenario) -> Built:
 #: Most true robots :func:`_true_robot` keeps (the oldest goes first).
 TRUE_ROBOTS = 32
 _TRUE = {}
+_TRUE_LOCK = threading.Lock()  # a Dask worker's threads build at once
 
 
 def _true_robot(scenario: Scenario, gravity: str) -> tuple:
@@ -119,7 +121,9 @@ def _true_robot(scenario: Scenario, gravity: str) -> tuple:
         path = Path(s.robot)
         stat = path.stat() if path.is_file() else None  # load_robot names a missing file
         key += (str(path.resolve()), stat and (stat.st_mtime_ns, stat.st_size))
-    if key not in _TRUE:
+    with _TRUE_LOCK:
+        built = _TRUE.get(key)
+    if built is None:
         true = load_robot(
             s.robot,
             frame=s.frame or None,
@@ -128,10 +132,12 @@ def _true_robot(scenario: Scenario, gravity: str) -> tuple:
             gravity=gravity,
             lock=s.lock or None,
         )
-        if len(_TRUE) >= TRUE_ROBOTS:
-            del _TRUE[next(iter(_TRUE))]
-        _TRUE[key] = true, home_configuration(s.robot, true)
-    true, home = _TRUE[key]
+        built = true, home_configuration(s.robot, true)
+        with _TRUE_LOCK:
+            if len(_TRUE) >= TRUE_ROBOTS:
+                del _TRUE[next(iter(_TRUE))]
+            _TRUE[key] = built
+    true, home = built
     return true, home.copy()
 
 
