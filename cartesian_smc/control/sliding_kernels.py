@@ -34,7 +34,7 @@ from ..numerics.kernels.cache import njit
 from ..numerics.kernels.generalised import accepted, generalised_scratch, row_apply
 from ..numerics.kernels.generalised import row_factor as generalised_factor
 from ..numerics.kernels.lu import row_factor, row_solve
-from ..numerics.kernels.stages import carve, stage_state
+from ..numerics.kernels.stages import offsets, stage_state
 from ..numerics.kernels.tasks import row_task, scratch, unpack
 from .nullspace_kernels import row_posture_velocity
 
@@ -105,42 +105,43 @@ def _lu_scratch(n, m):
 
 
 @njit(inline="always")
-def _row_law(t, x, xdot, z, x_d, xdot_d, r, alpha, a, gains, b, square, angle, max_angle, LU,
-             piv, u, sign, zdot, S_e, X_r, v_r, J, info):
-    """Row b's σ̇ (into zdot (2m,)), S_e, Ẋ_r2 and q̇_r = Ĵ⁻¹ Ẋ_r2 (eqs. 12–14).
+def _row_law(t, x, xdot, z, x_d, xdot_d, r, alpha, a, gains, g, square, angle, max_angle, LU,
+             piv, u, sign, zdot, S_e, X_r, v_r, J, info, s):
+    """A row's σ̇ (into zdot (2m,)), S_e, Ẋ_r2 and q̇_r = Ĵ⁻¹ Ẋ_r2 (eqs. 12–14).
 
     The references are :func:`_row_surface`'s (rows r and a), the gains
-    gains[b] = (γ_p (m entries), κ, the sign's width, rcond_min); J
+    gains[g : g + m + 3] = (γ_p (m entries), κ, the sign's width, rcond_min)
+    (flat arrays and offsets, here and in ``info``: no view, no reshape); J
     holds Ĵ and ``angle`` its rotation angle, from the estimate's
     :func:`~cartesian_smc.numerics.kernels.tasks.row_task` called by the
     caller (its tuples of arrays passed on through an inlined function would
     cost two atomic reference counts per array and row), refused beyond
-    ``max_angle``; LU, piv, u, sign are :func:`_lu_scratch`'s.  info[b] gets
-    (status, value): DONE and Ĵ's rcond, SINGULAR and its rcond, or
+    ``max_angle``; LU, piv, u, sign are :func:`_lu_scratch`'s.  info[s : s + 2]
+    gets (status, value): DONE and Ĵ's rcond, SINGULAR and its rcond, or
     ORIENTATION and the rotation angle.  v_r is NaN where refused or not
     ``square``.
     """
     m = x.shape[0]
-    _row_surface(t, x, xdot, z, x_d, xdot_d, r, alpha, a, gains[b, m], S_e)
-    width = gains[b, m + 1]
+    _row_surface(t, x, xdot, z, x_d, xdot_d, r, alpha, a, gains[g + m], S_e)
+    width = gains[g + m + 1]
     for i in range(m):
-        s = S_e[i]
-        zdot[i] = np.sign(s) if width == 0.0 else math.tanh(s / width)  # (13): σ̇
+        e = S_e[i]
+        zdot[i] = np.sign(e) if width == 0.0 else math.tanh(e / width)  # (13): σ̇
         zdot[m + i] = 0.0  # Ṡ_x(t₀) = 0
         # (13): Ẋ_r2 = ẋ_d − α₂Δx + S_d − γ_p σ, which is ẋ − S_e − γ_p σ since
         # S_e = ẋ − ẋ_d + α₂Δx − S_d
-        X_r[i] = xdot[i] - s - gains[b, i] * z[i]
+        X_r[i] = xdot[i] - e - gains[g + i] * z[i]
     v_r[:] = np.nan
-    info[b, 0], info[b, 1] = DONE, angle
+    info[s], info[s + 1] = DONE, angle
     if not angle <= max_angle:
-        info[b, 0] = ORIENTATION
+        info[s] = ORIENTATION
         return
     if not square:
         return
-    rcond = row_factor(J, LU, piv, u, sign, gains[b, m + 2])
-    info[b, 1] = rcond
-    if not rcond >= gains[b, m + 2]:
-        info[b, 0] = SINGULAR
+    rcond = row_factor(J, LU, piv, u, sign, gains[g + m + 2])
+    info[s + 1] = rcond
+    if not rcond >= gains[g + m + 2]:
+        info[s] = SINGULAR
         return
     row_solve(LU, piv, X_r, v_r)  # (12), (14): q̇_r = Ĵ⁻¹ Ẋ_r2
 
@@ -177,7 +178,7 @@ def undecided_jacobians(null, m, n):
 
 
 @njit(inline="always")
-def _row_reference(q, J, X_r, rcond_min, null, general, v_r, info):
+def _row_reference(q, J, X_r, rcond_min, null, general, v_r, info, s):
     """A row's q̇_r of (N3), Ĵ^# Ẋ_r2 + N q̇₀ (redundant: m < n), else the damped Ĵ^# Ẋ_r2.
 
     Ĵ^# and N are (G1)–(G2) with W = I and the row's λ, by the row functions
@@ -185,8 +186,8 @@ def _row_reference(q, J, X_r, rcond_min, null, general, v_r, info):
     :class:`~cartesian_smc.numerics.generalised.GeneralisedInverse`), q̇₀ is
     :func:`~.nullspace_kernels.row_posture_velocity`'s.  ``null`` is the row's
     :func:`null_rows` (3n + 2 + m n,), ``general`` :func:`_reference_scratch`'s.
-    A row whose rank bound is not accepted gets (UNDECIDED, bound) in ``info``
-    (2,) and its Ĵ in ``null``, for the SVD to decide; its v_r (n,) is the one
+    A row whose rank bound is not accepted gets (UNDECIDED, bound) in
+    info[s : s + 2] and its Ĵ in ``null``, for the SVD to decide; its v_r (n,) is the one
     it has if accepted (NaN where the factors are).
     """
     m, n = J.shape
@@ -197,7 +198,7 @@ def _row_reference(q, J, X_r, rcond_min, null, general, v_r, info):
         y[:] = 0.0
     bound = generalised_factor(J, J, False, null[3 * n + 1], WJT, chol, work)  # (G1), W = I
     if not accepted(bound, rcond_min):
-        info[0], info[1] = UNDECIDED, bound
+        info[s], info[s + 1] = UNDECIDED, bound
         for i in range(m):
             for j in range(n):
                 null[3 * n + 2 + i * n + j] = J[i, j]
@@ -205,9 +206,10 @@ def _row_reference(q, J, X_r, rcond_min, null, general, v_r, info):
 
 
 @njit
-def _row_damping(minus_K_d, b, full, v, v_r, u):
-    """(17): u = −K_d2 Ŝ_r2 with Ŝ_r2 = q̇ − q̇_r (12), −K_d2 = minus_K_d[b] (n, n) full or diagonal.
+def _row_damping(minus_K_d, d, full, v, v_r, u):
+    """(17): u = −K_d2 Ŝ_r2 with Ŝ_r2 = q̇ − q̇_r (12), −K_d2 (n, n) full or diagonal.
 
+    −K_d2 is minus_K_d[d : d + n n], row-major (a flat array and an offset).
     A call, not inlined: a small function's reference counts on its arrays are
     pruned, an inlined one's cost two atomic counts per array and row.
     """
@@ -216,18 +218,20 @@ def _row_damping(minus_K_d, b, full, v, v_r, u):
         if full:
             s = 0.0
             for j in range(n):
-                s += minus_K_d[b, i, j] * (v[j] - v_r[j])
+                s += minus_K_d[d + i * n + j] * (v[j] - v_r[j])
             u[i] = s
         else:
-            u[i] = minus_K_d[b, i, i] * (v[i] - v_r[i])
+            u[i] = minus_K_d[d + i * n + i] * (v[i] - v_r[i])
 
 
 @njit
 def damping_rows(minus_K_d, full, V, V_r):
     """(17) of every row: U (B, n) from −K_d2 (B, n, n), q̇ and q̇_r (B, n)."""
     U = np.empty(V.shape)
+    n = V.shape[1]
+    flat = minus_K_d.reshape(-1)
     for b in range(V.shape[0]):
-        _row_damping(minus_K_d, b, full, V[b], V_r[b], U[b])
+        _row_damping(flat, b * n * n, full, V[b], V_r[b], U[b])
     return U
 
 
@@ -280,17 +284,18 @@ def sliding_law(t, Q, V, X, Xdot, Z, x_d, xdot_d, alpha, gains, minus_K_d, full,
     V_r = out[e[2] : e[3]].reshape((B, n))
     U = out[e[3] : e[4]].reshape((B, n))
     J = out[e[4] : e[5]].reshape((B, m, n))
-    info = out[e[5] :].reshape((B, 2))
+    flat_gains, flat_K_d = gains.reshape(-1), minus_K_d.reshape(-1)
     work = scratch(layout[4].shape[1], n)
     LU, piv, u, sign, x_hat = _lu_scratch(n, m)
     for b in range(B):
         r = b if x_d.shape[0] > 1 else 0
         a = b if alpha.shape[0] > 1 else 0
         angle = row_task(b, Q[b], layout, work, x_hat, J[b])
-        _row_law(t, X[b], Xdot[b], Z[b], x_d, xdot_d, r, alpha, a, gains, b, square, angle,
-                 layout[5], LU, piv, u, sign, Zdot[b], S_e[b], X_r[b], V_r[b], J[b], info)
+        _row_law(t, X[b], Xdot[b], Z[b], x_d, xdot_d, r, alpha, a, flat_gains, b * (m + 3),
+                 square, angle, layout[5], LU, piv, u, sign, Zdot[b], S_e[b], X_r[b], V_r[b],
+                 J[b], out, e[5] + 2 * b)
         if square:
-            _row_damping(minus_K_d, b, full, V[b], V_r[b], U[b])
+            _row_damping(flat_K_d, b * n * n, full, V[b], V_r[b], U[b])
         else:
             U[b] = np.nan
     return out
@@ -303,7 +308,8 @@ def stage_constants(gains, minus_K_d, plant_ints, plant_floats, ints, floats):
     slice and 25 ns for a reshape in the kernel: the gains and the task
     arrays (:func:`sliding_law`'s, the plants' and the estimates') go as one
     float and one int64 array, ``integers`` starting with n and the ends of
-    the parts (:func:`_stage_arrays`).
+    the parts (:func:`_stage_arrays`); the gains (B, m + 3) and −K_d2
+    (B, n, n) first, row-major, read flat at their offsets.
     """
     n = minus_K_d.shape[1]
     ends = np.cumsum([gains.size, minus_K_d.size, plant_floats.size])
@@ -313,12 +319,11 @@ def stage_constants(gains, minus_K_d, plant_ints, plant_floats, ints, floats):
 
 
 @njit(inline="always")
-def _stage_arrays(constants, integers, B, m):
-    """:func:`stage_constants`'s parts for B rows and task dimension m: n, the gains (B, m + 3),
-    −K_d2 (B, n, n), and the plants' and the estimates' task arrays."""
+def _stage_arrays(constants, integers):
+    """:func:`stage_constants`'s parts: n, where −K_d2 starts in ``constants`` (the gains
+    start at 0), and the plants' and the estimates' task arrays."""
     n, e0, e1, e2, p = integers[0], integers[1], integers[2], integers[3], integers[4]
-    return (n, constants[:e0].reshape((B, m + 3)), constants[e0:e1].reshape((B, n, n)),
-            integers[5 : 5 + p], constants[e1:e2], integers[5 + p :], constants[e2:])
+    return (n, e0, integers[5 : 5 + p], constants[e1:e2], integers[5 + p :], constants[e2:])
 
 
 @njit
@@ -373,9 +378,8 @@ def sliding_stage(constants, integers, full, shared_scratch, null, stage, t, h, 
     B, width = S.shape
     x_d, xdot_d, alpha = references[index, 0], references[index, 1], references[index, 2]
     m = x_d.shape[1]
-    n, gains, minus_K_d, plant_ints, plant_floats, ints, floats = _stage_arrays(
-        constants, integers, B, m)
-    K, Qs, Vs, Us, As, info = carve(work, B, width, n)
+    n, e_K, plant_ints, plant_floats, ints, floats = _stage_arrays(constants, integers)
+    e_Q, e_V, e_U, _, e_info = offsets(B, width, n)  # work read flat: no views
     plant, layout = unpack(plant_ints, plant_floats, B), unpack(ints, floats, B)
     work_p = scratch(plant[4].shape[1], n)
     work_e = work_p if shared_scratch else scratch(layout[4].shape[1], n)
@@ -392,7 +396,7 @@ def sliding_stage(constants, integers, full, shared_scratch, null, stage, t, h, 
     q, v, z = y[:n], y[n : 2 * n], y[2 * n :]  # views made once: each costs per row
     failed = 0
     for b in range(B):
-        stage_state(stage, h, S, K, As, b, n, y)
+        stage_state(stage, h, S, work, b, n, y)
         angle = row_task(b, q, plant, work_p, x, J)  # x = f(q) on the true robot
         for i in range(m):  # ẋ = J q̇
             s = 0.0
@@ -402,22 +406,24 @@ def sliding_stage(constants, integers, full, shared_scratch, null, stage, t, h, 
         r = b if x_d.shape[0] > 1 else 0
         a = b if alpha.shape[0] > 1 else 0
         angle_e = row_task(b, q, layout, work_e, x_hat, J)  # the estimate's Ĵ replaces J
-        _row_law(t, x, xdot, z, x_d, xdot_d, r, alpha, a, gains, b, null is None, angle_e,
-                 layout[5], LU, piv, u_lu, sign, zdot, S_e, X_r, v_r, J, info)
+        g, s = b * (m + 3), e_info + 2 * b  # the row's gains and (status, value)
+        _row_law(t, x, xdot, z, x_d, xdot_d, r, alpha, a, constants, g, null is None, angle_e,
+                 layout[5], LU, piv, u_lu, sign, zdot, S_e, X_r, v_r, J, work, s)
         if null is not None:  # (N3), or the damped inverse (compiled only for them)
-            if info[b, 0] == DONE:
-                _row_reference(q, J, X_r, gains[b, m + 2], null[b], general, v_r, info[b])
-        _row_damping(minus_K_d, b, full, v, v_r, u)
+            if work[s] == DONE:
+                _row_reference(q, J, X_r, constants[g + m + 2], null[b], general, v_r, work, s)
+        _row_damping(constants, e_K + b * n * n, full, v, v_r, u)
         if not angle <= plant[5]:  # the plant's refusal is the row's (its x is NaN)
-            info[b, 0], info[b, 1] = PLANT_ORIENTATION, angle
+            work[s], work[s + 1] = PLANT_ORIENTATION, angle
             u[:] = np.nan
-        if info[b, 0] != DONE:
+        if work[s] != DONE:
             failed += 1
-        for i in range(n):  # no view of K: each costs two atomic reference counts per row
-            Qs[b, i], Vs[b, i], Us[b, i] = q[i], v[i], u[i]
-            K[stage, b, i] = v[i]
+        k = (stage * B + b) * width  # K[stage, b]
+        for i in range(n):
+            work[e_Q + b * n + i], work[e_V + b * n + i] = q[i], v[i]
+            work[e_U + b * n + i], work[k + i] = u[i], v[i]
         for i in range(2 * m):
-            K[stage, b, 2 * n + i] = zdot[i]
+            work[k + 2 * n + i] = zdot[i]
         if stage == 0:
             for i in range(m):
                 out[b, i], out[b, m + i] = x[i], xdot[i]

@@ -19,8 +19,9 @@ continuous joints (nq ≠ nv) steps through the Python loop instead.
 One float buffer (:func:`stage_buffer`) holds the four derivatives and the
 arrays Pinocchio's ``abaInParallel`` reads and writes (Q, V, U and A, each
 (B, n) and C-contiguous) and each row's status; Python keeps views of it
-made once, the kernels carve it again (:func:`carve`), so a call passes one
-array instead of seven.
+made once (:func:`carve`), so a call passes one array instead of seven, and
+the kernels index it flat at :func:`offsets` (a view made in a kernel costs
+two atomic reference counts and a reshape, about 60 ns a call).
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ import numpy as np
 
 from .cache import njit
 
-__all__ = ["stage_buffer", "carve", "stage_state", "rk4_sum", "within", "record"]
+__all__ = ["stage_buffer", "offsets", "carve", "stage_state", "rk4_sum", "within", "record"]
 
 def stage_buffer(B: int, width: int, n: int):
     """The buffer of a batch of B rows of state width ``width`` and n joints, and its views.
@@ -47,58 +48,69 @@ def stage_buffer(B: int, width: int, n: int):
     return work, carve(work, B, width, n)
 
 
+@njit(inline="always")
+def offsets(B, width, n):
+    """Where :func:`stage_buffer`'s parts start in it: Q, V, U, A and info.
+
+    K[stage, b, i] is ``work[(stage B + b) width + i]``, Q[b, i] is
+    ``work[Q + b n + i]`` and so on, info[b, j] ``work[info + 2 b + j]``.
+    """
+    e_Q = 4 * B * width
+    return e_Q, e_Q + B * n, e_Q + 2 * B * n, e_Q + 3 * B * n, e_Q + 4 * B * n
+
+
 @njit
 def carve(work, B, width, n):
-    """:func:`stage_buffer`'s views, in a kernel: (K, Q, V, U, A, info)."""
-    e0 = 4 * B * width
-    e1 = e0 + B * n
-    e2 = e1 + B * n
-    e3 = e2 + B * n
-    e4 = e3 + B * n
+    """:func:`stage_buffer`'s views: (K, Q, V, U, A, info)."""
+    e_Q, e_V, e_U, e_A, e_info = offsets(B, width, n)
     return (
-        work[:e0].reshape((4, B, width)), work[e0:e1].reshape((B, n)),
-        work[e1:e2].reshape((B, n)), work[e2:e3].reshape((B, n)), work[e3:e4].reshape((B, n)),
-        work[e4 : e4 + 2 * B].reshape((B, 2)),
+        work[:e_Q].reshape((4, B, width)), work[e_Q:e_V].reshape((B, n)),
+        work[e_V:e_U].reshape((B, n)), work[e_U:e_A].reshape((B, n)),
+        work[e_A:e_info].reshape((B, n)), work[e_info : e_info + 2 * B].reshape((B, 2)),
     )
 
 
 @njit
-def stage_state(stage, h, S, K, A, b, n, y):
+def stage_state(stage, h, S, work, b, n, y):
     """Row b's state y of ``stage`` (0–3) into ``y`` (width,); the previous stage's q̈ kept.
 
-    The previous stage's accelerations, which ABA wrote into A after that
+    ``work`` is :func:`stage_buffer`'s, indexed at :func:`offsets`.  The
+    previous stage's accelerations, which ABA wrote into its A after that
     stage's kernel, become the q̈ part of its derivative K[stage − 1] first.
-    A call, not inlined into the stage kernels: inlined, its four arrays
-    would cost two atomic reference counts each per row.
+    A call, not inlined into the stage kernels: inlined, its arrays would
+    cost two atomic reference counts each per row.
     """
-    width = y.shape[0]
+    B, width = S.shape
     if stage == 0:
         for i in range(width):
             y[i] = S[b, i]
         return
-    for i in range(n):  # K indexed, not viewed: a view costs two atomic reference counts
-        K[stage - 1, b, n + i] = A[b, i]
+    k = ((stage - 1) * B + b) * width  # K[stage − 1, b]
+    e_A = offsets(B, width, n)[3] + b * n  # A[b]
+    for i in range(n):
+        work[k + n + i] = work[e_A + i]
     a = 0.5 * h if stage < 3 else h  # y₂, y₃ = S + (h/2) k; y₄ = S + h k₃
     for i in range(width):
-        y[i] = S[b, i] + a * K[stage - 1, b, i]
+        y[i] = S[b, i] + a * work[k + i]
 
 
 @njit
 def rk4_sum(h, S, work, n, S_next):
     """S(t + h) = S + (h/6) (k₁ + 2 (k₂ + k₃) + k₄) of every row into S_next (B, width).
 
-    ``work`` is :func:`stage_buffer`'s after the four stages; the last
-    stage's q̈ (in its A) first becomes part of k₄.
+    ``work`` is :func:`stage_buffer`'s after the four stages, indexed at
+    :func:`offsets`; the last stage's q̈ (in its A) first becomes part of k₄.
     """
     B, width = S.shape
-    K, _, _, _, A, _ = carve(work, B, width, n)
+    e_A = offsets(B, width, n)[3]
     c = h / 6.0
     for b in range(B):
-        k1, k2, k3, k4 = K[0, b], K[1, b], K[2, b], K[3, b]
+        k1, k2, k3, k4 = b * width, (B + b) * width, (2 * B + b) * width, (3 * B + b) * width
         for i in range(n):
-            k4[n + i] = A[b, i]
+            work[k4 + n + i] = work[e_A + b * n + i]
         for i in range(width):
-            S_next[b, i] = S[b, i] + c * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
+            S_next[b, i] = S[b, i] + c * (
+                work[k1 + i] + 2.0 * (work[k2 + i] + work[k3 + i]) + work[k4 + i])
 
 
 @njit
