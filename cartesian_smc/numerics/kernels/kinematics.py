@@ -202,8 +202,9 @@ def workspace(nj):
     oR = np.zeros((nj, 3, 3))
     for i in range(3):  # the universe: identity placement, at rest
         oR[0, i, i] = 1.0
+    rotations = np.empty((3, 3, 3))  # the last two parts: one allocation
     # per joint: origin ⁰p, world axis a, ω, ṗ, α, classical acceleration
-    return oR, np.zeros((6, nj, 3)), np.empty((2, 3, 3)), np.empty((3, 3))
+    return oR, np.zeros((6, nj, 3)), rotations[:2], rotations[2]
 
 
 @njit

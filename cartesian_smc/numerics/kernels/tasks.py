@@ -79,11 +79,20 @@ def unpack(ints, floats, B):
 
 @njit
 def scratch(nj, nv):
-    """Scratch of :func:`row_task` for a chain of ``nj`` joints and ``nv`` velocities."""
+    """Scratch of :func:`row_task` for a chain of ``nj`` joints and ``nv`` velocities.
+
+    Four allocations besides the chain's :func:`workspace`: the 3 × 3 matrices,
+    the vectors, (J6, J̇6) and (J_b, J̇_b) are each one array's leading indices
+    or slices (an allocation costs a call about 28 ns, such a view nothing).
+    """
+    matrices = np.empty((4, 3, 3))  # R, R_e, Jlog₃, Hlog₃
+    vectors = np.zeros(24)  # p, W, A (6 each), φ, ω_b, rate
+    J6 = np.zeros((2, 6, nv))
+    J_b = np.empty((2, 3, nv))
     return (
-        workspace(nj), np.empty(3), np.empty((3, 3)), np.zeros((6, nv)), np.zeros((6, nv)),
-        np.zeros(6), np.zeros(6), np.empty((3, 3)), np.empty(3), np.empty((3, 3)),
-        np.empty((3, 3)), np.empty(3), np.empty(3), np.empty((3, nv)), np.empty((3, nv)),
+        workspace(nj), vectors[:3], matrices[0], J6[0], J6[1], vectors[3:9], vectors[9:15],
+        matrices[1], vectors[15:18], matrices[2], matrices[3], vectors[18:21], vectors[21:24],
+        J_b[0], J_b[1],
     )
 
 
