@@ -309,6 +309,11 @@ def sliding_law(t, Q, V, X, Xdot, Z, x_d, xdot_d, alpha, gains, minus_K_d, full,
 def stage_constants(gains, minus_K_d, plant_ints, plant_floats, ints, floats):
     """:func:`sliding_stage`'s ``constants`` and ``integers``: a batch's arrays in two.
 
+    Where the plants' and the estimates' task arrays differ only in their
+    rows' parameters (one task kind, chain and axes), they go as one layout
+    of 2B rows, the plants' first (:func:`_merged`): one :func:`unpack` a
+    call instead of two (its seven reshapes cost about 0.4 µs).
+
     numba's dispatch costs about 55 ns per array argument against 2 ns for a
     slice and 25 ns for a reshape in the kernel: the gains and the task
     arrays (:func:`sliding_law`'s, the plants' and the estimates') go as one
@@ -317,10 +322,30 @@ def stage_constants(gains, minus_K_d, plant_ints, plant_floats, ints, floats):
     (B, n, n) first, row-major, read flat at their offsets.
     """
     n = minus_K_d.shape[1]
+    merged = _merged(plant_ints, plant_floats, ints, floats, len(gains))
+    if merged is not None:  # no plants' arrays of their own (p = 0 in the kernel)
+        plant_ints, plant_floats, (ints, floats) = plant_ints[:0], plant_floats[:0], merged
     ends = np.cumsum([gains.size, minus_K_d.size, plant_floats.size])
     head = np.array([n, *ends, len(plant_ints)], dtype=np.int64)
     constants = np.concatenate((gains.ravel(), minus_K_d.ravel(), plant_floats, floats))
     return constants, np.concatenate((head, plant_ints, ints)).astype(np.int64)
+
+
+def _merged(plant_ints, plant_floats, ints, floats, B):
+    """:func:`~cartesian_smc.numerics.kernels.tasks.pack`'s arrays of the plants' and then
+    the estimates' rows as one layout of 2B rows, or None where their headers differ."""
+    nj = int(ints[4])
+    head = 1 + 3 * nj  # max_angle and the joints' axes; then the rows' parts
+    if not (np.array_equal(plant_ints, ints)
+            and np.array_equal(plant_floats[:head], floats[:head])):
+        return None
+    parts = [floats[:head]]
+    start = head
+    for size in (12 * nj, 12, 9, 6, 9):  # per row: placements, frame, axes, normal, R_refᵀ
+        end = start + size * B
+        parts += [plant_floats[start:end], floats[start:end]]
+        start = end
+    return ints, np.concatenate(parts)
 
 
 @njit(inline="always")
@@ -344,7 +369,7 @@ def sliding_stage(constants, integers, full, shared_scratch, null, stage, t, h, 
     constants, integers : ndarray
         :func:`stage_constants` of the rows' gains, −K_d2 and the estimates'
         task arrays (as :func:`sliding_law`'s) and of the plants' task arrays
-        (the true robots measured).
+        (the true robots measured), or one layout of both.
     full : bool
         Whether K_d2 is a full matrix.
     shared_scratch : bool
@@ -385,7 +410,11 @@ def sliding_stage(constants, integers, full, shared_scratch, null, stage, t, h, 
     m = x_d.shape[1]
     n, e_K, plant_ints, plant_floats, ints, floats = _stage_arrays(constants, integers)
     e_Q, e_V, e_U, _, e_info = offsets(B, width, n)  # work read flat: no views
-    plant, layout = unpack(plant_ints, plant_floats, B), unpack(ints, floats, B)
+    if len(plant_ints) == 0:  # one layout: the plants' rows 0 … B − 1, the estimates' B … 2B − 1
+        layout = unpack(ints, floats, 2 * B)
+        plant, first = layout, B
+    else:
+        plant, layout, first = unpack(plant_ints, plant_floats, B), unpack(ints, floats, B), 0
     work_p = scratch(plant[4].shape[1], n)
     work_e = work_p if shared_scratch else scratch(layout[4].shape[1], n)
     LU, piv, u_lu, sign, x_hat = _lu_scratch(n, m)
@@ -410,7 +439,7 @@ def sliding_stage(constants, integers, full, shared_scratch, null, stage, t, h, 
             xdot[i] = s
         r = b if x_d.shape[0] > 1 else 0
         a = b if alpha.shape[0] > 1 else 0
-        angle_e = row_task(b, q, layout, work_e, x_hat, J)  # the estimate's Ĵ replaces J
+        angle_e = row_task(first + b, q, layout, work_e, x_hat, J)  # the estimate's Ĵ replaces J
         g, s = b * (m + 3), e_info + 2 * b  # the row's gains and (status, value)
         _row_law(t, x, xdot, z, x_d, xdot_d, r, alpha, a, constants, g, null is None, angle_e,
                  layout[5], LU, piv, u_lu, sign, zdot, S_e, X_r, v_r, J, work, s)
