@@ -245,7 +245,7 @@ class _SlidingLaw:
         Returns
         -------
         callable or None
-            ``stages(stage, t, h, S, work, out, table, index) -> failed``
+            ``stages(stage, t, h, S, work, table, index) -> failed``
             running :func:`~.sliding_kernels.sliding_stage` at the references
             of row ``index`` of ``table``, a table of :meth:`references`, with
             ``stages.references`` that method and ``stages.failures(Q, info)``
@@ -279,10 +279,10 @@ def _sliding_stages(law, plant_tasks, shared_scratch):
     kernel = functools.partial(sliding_stage, *constants, law._full, shared_scratch, rows)
     refused = {}  # the rows the SVD refused at the last stage
 
-    def decided(stage, t, h, S, work, out, table, index):
-        failed = kernel(stage, t, h, S, work, out, table, index)
+    def decided(stage, t, h, S, work, table, index):
+        failed = kernel(stage, t, h, S, work, table, index)
         if failed:
-            failed = _decide(stage, S, work, out, undecided_jacobians(rows, m, n), limits, dls,
+            failed = _decide(stage, S, work, undecided_jacobians(rows, m, n), limits, dls,
                              refused)
         return failed
 
@@ -299,17 +299,17 @@ def _sliding_stages(law, plant_tasks, shared_scratch):
     return stages
 
 
-def _decide(stage, S, work, out, J, limits, dls, refused):
+def _decide(stage, S, work, J, limits, dls, refused):
     """The SVD's decision (:func:`rank_refusal`) on a stage's UNDECIDED rows; how many failed.
 
     An accepted row becomes DONE (its u is the kernel's); a refused one goes
-    into ``refused`` (emptied first) and its u, in ``work`` and at stage 0 in
-    ``out``, becomes NaN before ABA.  ``J`` (B, m, n) holds the rows' Ĵ,
+    into ``refused`` (emptied first) and its u, in ``work``'s U and at stage 0
+    in its outputs, becomes NaN before ABA.  ``J`` (B, m, n) holds the rows' Ĵ,
     ``limits`` and ``dls`` (B,) their rcond_min and λ.
     """
     refused.clear()
     B, n = S.shape[0], J.shape[2]
-    _, Q, _, U, _, info = carve(work, B, S.shape[1], n)
+    _, Q, _, U, _, info, out = carve(work, B, S.shape[1], n)
     for b in np.flatnonzero(info[:, 0] == UNDECIDED).tolist():
         error = rank_refusal(J[b], Q[b], float(limits[b]), float(dls[b]), info[b, 1], "Ĵ")
         if error is None:

@@ -357,7 +357,7 @@ def _stage_arrays(constants, integers):
 
 
 @njit
-def sliding_stage(constants, integers, full, shared_scratch, null, stage, t, h, S, work, out,
+def sliding_stage(constants, integers, full, shared_scratch, null, stage, t, h, S, work,
                   references, index):
     """One RK4 stage of B closed loops under Case 2's law (module docstring).
 
@@ -388,9 +388,8 @@ def sliding_stage(constants, integers, full, shared_scratch, null, stage, t, h, 
     work : ndarray
         :func:`~cartesian_smc.numerics.kernels.stages.stage_buffer`'s: the
         stage's derivative (q̇, ·, ż) goes into its K[stage], the stage's q,
-        q̇ and u into its Q, V, U for ABA, each row's (status, value) into its info.
-    out : ndarray, shape (B, 2m + n)
-        At stage 0, the step's outputs (x, ẋ, u) per row.
+        q̇ and u into its Q, V, U for ABA, each row's (status, value) into its
+        info and, at stage 0, the step's outputs (x, ẋ, u) into its out.
     references : ndarray, shape (N, 3, R, m)
         A table of x_d (m), ẋ_d (m/s) and α₂ (1/s) (R = B rows, or 1 for all),
         such as :meth:`~.sliding._SlidingLaw.references`'s.
@@ -409,7 +408,7 @@ def sliding_stage(constants, integers, full, shared_scratch, null, stage, t, h, 
     x_d, xdot_d, alpha = references[index, 0], references[index, 1], references[index, 2]
     m = x_d.shape[1]
     n, e_K, plant_ints, plant_floats, ints, floats = _stage_arrays(constants, integers)
-    e_Q, e_V, e_U, _, e_info = offsets(B, width, n)  # work read flat: no views
+    e_Q, e_V, e_U, _, e_info, e_out = offsets(B, width, n)  # work read flat: no views
     if len(plant_ints) == 0:  # one layout: the plants' rows 0 … B − 1, the estimates' B … 2B − 1
         layout = unpack(ints, floats, 2 * B)
         plant, first = layout, B
@@ -459,8 +458,9 @@ def sliding_stage(constants, integers, full, shared_scratch, null, stage, t, h, 
         for i in range(2 * m):
             work[k + 2 * n + i] = zdot[i]
         if stage == 0:
+            o = e_out + b * (2 * m + n)  # out[b]
             for i in range(m):
-                out[b, i], out[b, m + i] = x[i], xdot[i]
+                work[o + i], work[o + m + i] = x[i], xdot[i]
             for i in range(n):
-                out[b, 2 * m + i] = u[i]
+                work[o + 2 * m + i] = u[i]
     return failed

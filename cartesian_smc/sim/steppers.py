@@ -219,7 +219,7 @@ CHUNK = 256
 def staged(stages, plants, width, h, failed, limit=None):
     """``(step, sample)`` of RK4 whose stages are compiled calls, Pinocchio's ABA between them.
 
-    ``stages(stage, t, h, S, work, out, table, index) -> failed`` is a law's
+    ``stages(stage, t, h, S, work, table, index) -> failed`` is a law's
     compiled stage (such as :meth:`~cartesian_smc.control.sliding._SlidingLaw.stages`'s)
     over :func:`~cartesian_smc.numerics.kernels.stages.stage_buffer`'s ``work``,
     for rows of state width ``width``, at the references of ``table[index]``;
@@ -240,9 +240,8 @@ def staged(stages, plants, width, h, failed, limit=None):
     (:mod:`cartesian_smc.sim.realistic`).
     """
     B, n, m = len(plants), plants[0].n, plants[0].m
-    work, (_, Q, V, U, A, info) = stage_buffer(B, width, n)
+    work, (_, Q, V, U, A, info, out) = stage_buffer(B, width, n, m)
     aba = PlantDynamics(plants).bound(Q, V, U, A)
-    out = np.empty((B, 2 * m + n))
     outputs = out[:, :m], out[:, m : 2 * m], out[:, 2 * m :]
     if limit is not None:  # the torque the actuators deliver: clipped before each ABA
         free = aba
@@ -273,16 +272,16 @@ def staged(stages, plants, width, h, failed, limit=None):
     def step(k, t, S):
         references, i = rows(k)
         half = t + 0.5 * h
-        if stages(0, t, h, S, work, out, references, i):
+        if stages(0, t, h, S, work, references, i):
             note(failed, stages.failures(Q, info))
         aba()
-        if stages(1, half, h, S, work, out, references, i + 1):
+        if stages(1, half, h, S, work, references, i + 1):
             note(failed, stages.failures(Q, info))
         aba()
-        if stages(2, half, h, S, work, out, references, i + 1):
+        if stages(2, half, h, S, work, references, i + 1):
             note(failed, stages.failures(Q, info))
         aba()
-        if stages(3, (k + 1) * h, h, S, work, out, references, i + 2):
+        if stages(3, (k + 1) * h, h, S, work, references, i + 2):
             note(failed, stages.failures(Q, info))
         aba()
         S_next = np.empty(S.shape)
@@ -292,7 +291,7 @@ def staged(stages, plants, width, h, failed, limit=None):
         return S_next, outputs
 
     def sample(k, t, S):
-        if stages(0, t, h, S, work, out, *rows(k)):
+        if stages(0, t, h, S, work, *rows(k)):
             note(failed, stages.failures(Q, info))
         if limit is not None:
             delivered()

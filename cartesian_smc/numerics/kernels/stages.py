@@ -16,10 +16,11 @@ in its order, so that a row's numbers are that function's.  The state is
 (q, q̇, z) with q in the velocity's coordinates (nq = nv); a robot with
 continuous joints (nq ≠ nv) steps through the Python loop instead.
 
-One float buffer (:func:`stage_buffer`) holds the four derivatives and the
+One float buffer (:func:`stage_buffer`) holds the four derivatives, the
 arrays Pinocchio's ``abaInParallel`` reads and writes (Q, V, U and A, each
-(B, n) and C-contiguous) and each row's status; Python keeps views of it
-made once (:func:`carve`), so a call passes one array instead of seven, and
+(B, n) and C-contiguous), each row's status and the step's outputs; Python
+keeps views of it made once (:func:`carve`), so a call passes one array
+instead of eight, and
 the kernels index it flat at :func:`offsets` (a view made in a kernel costs
 two atomic reference counts and a reshape, about 60 ns a call).
 """
@@ -32,41 +33,45 @@ from .cache import njit
 
 __all__ = ["stage_buffer", "offsets", "carve", "stage_state", "rk4_sum", "within", "record"]
 
-def stage_buffer(B: int, width: int, n: int):
-    """The buffer of a batch of B rows of state width ``width`` and n joints, and its views.
+def stage_buffer(B: int, width: int, n: int, m: int):
+    """The buffer of B rows of state width ``width``, n joints and task dimension m, and its views.
 
     Returns
     -------
     work : ndarray
         The flat buffer :func:`carve` cuts.
     views : tuple
-        ``(K, Q, V, U, A, info)``: the stages' derivatives (4, B, width), the
-        stage's joint positions, velocities, torques and accelerations (B, n)
-        and the rows' (status, value) (B, 2).
+        ``(K, Q, V, U, A, info, out)``: the stages' derivatives (4, B, width),
+        the stage's joint positions, velocities, torques and accelerations
+        (B, n), the rows' (status, value) (B, 2) and the step's outputs
+        (x, ẋ, u) per row (B, 2m + n).
     """
-    work = np.zeros(4 * B * width + 4 * B * n + 2 * B)
+    work = np.zeros(4 * B * width + 4 * B * n + 2 * B + B * (2 * m + n))
     return work, carve(work, B, width, n)
 
 
 @njit(inline="always")
 def offsets(B, width, n):
-    """Where :func:`stage_buffer`'s parts start in it: Q, V, U, A and info.
+    """Where :func:`stage_buffer`'s parts start in it: Q, V, U, A, info and out.
 
     K[stage, b, i] is ``work[(stage B + b) width + i]``, Q[b, i] is
-    ``work[Q + b n + i]`` and so on, info[b, j] ``work[info + 2 b + j]``.
+    ``work[Q + b n + i]`` and so on, info[b, j] ``work[info + 2 b + j]``,
+    out[b, i] ``work[out + b (2m + n) + i]``.
     """
     e_Q = 4 * B * width
-    return e_Q, e_Q + B * n, e_Q + 2 * B * n, e_Q + 3 * B * n, e_Q + 4 * B * n
+    e_info = e_Q + 4 * B * n
+    return e_Q, e_Q + B * n, e_Q + 2 * B * n, e_Q + 3 * B * n, e_info, e_info + 2 * B
 
 
 @njit
 def carve(work, B, width, n):
-    """:func:`stage_buffer`'s views: (K, Q, V, U, A, info)."""
-    e_Q, e_V, e_U, e_A, e_info = offsets(B, width, n)
+    """:func:`stage_buffer`'s views: (K, Q, V, U, A, info, out)."""
+    e_Q, e_V, e_U, e_A, e_info, e_out = offsets(B, width, n)
     return (
         work[:e_Q].reshape((4, B, width)), work[e_Q:e_V].reshape((B, n)),
         work[e_V:e_U].reshape((B, n)), work[e_U:e_A].reshape((B, n)),
-        work[e_A:e_info].reshape((B, n)), work[e_info : e_info + 2 * B].reshape((B, 2)),
+        work[e_A:e_info].reshape((B, n)), work[e_info:e_out].reshape((B, 2)),
+        work[e_out:].reshape((B, -1)),
     )
 
 
