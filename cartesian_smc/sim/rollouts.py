@@ -21,6 +21,7 @@ numbers whichever batch it runs in.
 
 from __future__ import annotations
 
+import functools
 from typing import NamedTuple
 
 import numpy as np
@@ -78,10 +79,9 @@ class _Record:
         self._ends = (width, width + m, width + 2 * m, width + 2 * m + n)
         self.samples = np.full((rows, steps + 1, self._ends[-1]), np.nan)
         self.count = np.zeros(rows, dtype=int)
-
-    def add(self, k, rows, S, X, Xdot, U):
-        """Sample k of the runs ``rows`` (int64 indices, one per row of S, X, Xdot and U)."""
-        record(self.samples, self.count, rows, k, S, X, Xdot, U)
+        #: ``add(k, rows, S, X, Xdot, U)``: sample k of the runs ``rows`` (int64 indices, one
+        #: per row of S, X, Xdot and U); the kernel with the arrays bound (no method's frame).
+        self.add = functools.partial(record, self.samples, self.count)
 
     def fields(self, row):
         """(s, x, ẋ, u) of a row's recorded samples, each a copy of shape (count, ·)."""

@@ -270,7 +270,10 @@ def staged(stages, plants, width, h, failed, limit=None):
         return table, 0
 
     def step(k, t, S):
-        references, i = rows(k)
+        i = 2 * (k - first)
+        references = table
+        if not 0 <= i < 2 * chunk - 1:  # (a call of rows(k) per step costs 0.1 µs)
+            references, i = rows(k)
         half = t + 0.5 * h
         if stages(0, t, h, S, work, references, i):
             note(failed, stages.failures(Q, info))

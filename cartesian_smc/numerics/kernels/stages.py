@@ -136,7 +136,7 @@ def within(S, nq, n, max_speed):
 
 
 @njit
-def record(samples, count, rows, k, S, X, Xdot, U):
+def record(samples, count, k, rows, S, X, Xdot, U):
     """Sample k of the batch's rows, (s, x, ẋ, u) side by side, into ``samples``.
 
     Row b of S (B, width), X, Xdot (B, m) and U (B, n) goes into
