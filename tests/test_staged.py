@@ -294,3 +294,40 @@ def test_trajectories_and_schedules_of_ones_own_take_the_stages_as_the_python_lo
     python_loop()
     for a, b in zip(staged, simulate_batch(runs, dt=1e-3, steps=steps), strict=True):
         _agree(a, b)
+
+
+class _Shifted(Circle):
+    """A subclass of a built-in trajectory that calls otherwise (its parent's sample is not its)."""
+
+    def __call__(self, t):
+        x, xdot, xddot = super().__call__(t)
+        return x + 0.01, xdot, xddot
+
+
+def test_a_subclass_calling_otherwise_is_sampled_by_its_calls():
+    times = _times()
+    sampled = sample(_Shifted(), times)
+    called = [_Shifted()(t) for t in times.tolist()]
+    for i, part in enumerate(sampled):
+        np.testing.assert_array_equal(part, np.array([c[i] for c in called]))
+
+
+def test_the_stages_ask_no_reference_past_the_runs_end():
+    """A trajectory of one's own defined up to the run's end only: the tables stop there."""
+    plant, controller, _ = built = build(Scenario("case2"))
+    circle, steps, dt = Circle(), CHUNK + 10, 1e-3
+    end = steps * dt
+
+    def part(i):
+        def value(t):
+            if t > end * (1 + 1e-12):
+                raise ValueError(f"t = {t} past the run's end {end}")
+            return circle(t)[i]
+        return value
+
+    own = CustomTrajectory(*(part(i) for i in range(3)), 2)
+    law = SlidingModeCartesian(controller.estimate, own, 60, 30.0, 0.01, 20)
+    assert law_of([law]).stages([plant]) is not None
+    run_ = Run(plant, law, own, built.q0, np.zeros(plant.n), {})
+    (result,) = simulate_batch([run_], dt=dt, steps=steps)
+    assert isinstance(result, Result) and result.status == "complete" and len(result.t) == steps + 1

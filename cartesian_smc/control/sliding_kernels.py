@@ -432,10 +432,10 @@ def sliding_stage(constants, integers, full, shared_scratch, null, stage, t, h, 
         stage_state(stage, h, S, work, b, n, y)
         angle = row_task(b, q, plant, work_p, x, J)  # x = f(q) on the true robot
         for i in range(m):  # ẋ = J q̇
-            s = 0.0
+            dot = 0.0
             for j in range(n):
-                s += J[i, j] * v[j]
-            xdot[i] = s
+                dot += J[i, j] * v[j]
+            xdot[i] = dot
         r = b if x_d.shape[0] > 1 else 0
         a = b if alpha.shape[0] > 1 else 0
         angle_e = row_task(first + b, q, layout, work_e, x_hat, J)  # the estimate's Ĵ replaces J

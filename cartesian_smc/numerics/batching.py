@@ -89,17 +89,23 @@ def sample(function, times):
     """A function of time at each of ``times`` (s, shape (N,)), stacked along a first axis.
 
     ``function.sample(times)`` where it has one (the built-in trajectories and
-    gain schedules, vectorised, with their calls' values), else one call per
-    time (a trajectory or schedule of one's own).  A function returning a
-    tuple of arrays gives a tuple of arrays, each of shape (N, ...).
+    gain schedules, vectorised, with their calls' values) from the class whose
+    ``__call__`` it is, else one call per time (a trajectory or schedule of
+    one's own, a subclass of a built-in that calls otherwise).  A function
+    returning a tuple of arrays gives a tuple of arrays, each of shape (N, ...).
     """
-    method = getattr(function, "sample", None)
-    if method is not None:
-        return method(times)
+    if _sampled(function):
+        return function.sample(times)
     values = [function(t) for t in np.asarray(times, dtype=float).tolist()]
     if isinstance(values[0], tuple):
         return tuple(np.array(part, dtype=float) for part in zip(*values, strict=True))
     return np.array(values, dtype=float)
+
+
+def _sampled(function) -> bool:
+    """Whether ``function`` has a ``sample`` of the class that defines its ``__call__``."""
+    owners = [c for c in type(function).__mro__ if "__call__" in vars(c) or "sample" in vars(c)]
+    return bool(owners) and "sample" in vars(owners[0]) and "__call__" in vars(owners[0])
 
 
 def shared(functions):

@@ -140,7 +140,7 @@ class _Plants:
         return U - (self._viscous * V + self._coulomb * np.sign(V))
 
 
-def stepper(dt: float, runs):
+def stepper(dt: float, runs, steps: int | None = None):
     """The batch stepper of runs under realistic conditions (see the module docstring).
 
     Parameters
@@ -149,6 +149,9 @@ def stepper(dt: float, runs):
         Plant step (s).
     runs : list of RunConditions
         One per run of the batch, in the order of the runs, all of one :func:`timing`.
+    steps : int, optional
+        The runs' number of steps: the compiled stages' references stop at its end
+        (:func:`~cartesian_smc.sim.steppers.staged`).
 
     Returns
     -------
@@ -167,7 +170,7 @@ def stepper(dt: float, runs):
         stages = law.stages(plants) if compiled and hasattr(law, "stages") else None
         if stages is not None:  # the ideal loop's compiled stages, u clipped before ABA
             width = plants[0].nq + plants[0].n + n_state(controllers[0])
-            return staged(stages, plants, width, dt, failed, limit=true.limit)
+            return staged(stages, plants, width, dt, failed, limit=true.limit, steps=steps)
         plus = plus_of(plants)
         single = len(members) == 1
         nq, n = plants[0].nq, plants[0].n

@@ -211,7 +211,7 @@ def simulate_batch(
     alive = np.arange(len(runs))
     failed = {}
 
-    stepper = stepper or ideal(dt)
+    stepper = stepper or ideal(dt, steps)
 
     def stepping():
         return stepper(

@@ -266,7 +266,9 @@ def simulate_many(
     for (_, kind), members in groups.items():
         for start in range(0, len(members), batch_size):
             chunk = members[start : start + batch_size]
-            stepper = None if kind == "ideal" else realistic.stepper(dt, [m[2] for m in chunk])
+            stepper = (
+                None if kind == "ideal" else realistic.stepper(dt, [m[2] for m in chunk], steps)
+            )
             done = simulate_batch(
                 [r for _, r, _ in chunk], dt=dt, steps=steps, max_speed=max_speed, stepper=stepper
             )

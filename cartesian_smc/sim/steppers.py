@@ -216,7 +216,7 @@ def plus_of(plants):
 CHUNK = 256
 
 
-def staged(stages, plants, width, h, failed, limit=None):
+def staged(stages, plants, width, h, failed, limit=None, steps=None):
     """``(step, sample)`` of RK4 whose stages are compiled calls, Pinocchio's ABA between them.
 
     ``stages(stage, t, h, S, work, table, index) -> failed`` is a law's
@@ -237,7 +237,9 @@ def staged(stages, plants, width, h, failed, limit=None):
     are views of one buffer, overwritten by the next step or sample.  With
     ``limit`` (the effort limits, (n,) or (B, n)) each stage's u is clipped at
     ±limit before ABA and recorded so: saturated actuators
-    (:mod:`cartesian_smc.sim.realistic`).
+    (:mod:`cartesian_smc.sim.realistic`).  With ``steps`` (the run's number of
+    steps) no table holds a time beyond the run's end, ``steps`` h: a
+    trajectory need not be defined past it.
     """
     B, n, m = len(plants), plants[0].n, plants[0].m
     work, (_, Q, V, U, A, info, out) = stage_buffer(B, width, n, m)
@@ -257,14 +259,16 @@ def staged(stages, plants, width, h, failed, limit=None):
     if table.shape[2] > 1:  # rows of their own: a table (2 chunk + 1, 3, B, m) of 16 rows' size
         chunk = max(16, min(CHUNK, 16 * CHUNK // B))
 
-    def rows(k):
-        """The table and the row of step k's start (sampled anew from step k if it has none)."""
+    def rows(k, reach):
+        """The table and the row of step k's start, with ``reach`` rows after it (sampled
+        anew from step k, for ``chunk`` steps or up to the run's end, if it has not)."""
         nonlocal table, first
         index = 2 * (k - first)
-        if 0 <= index < 2 * chunk - 1:
+        if 0 <= index and index + reach < len(table):
             return table, index
-        times = np.empty(2 * chunk + 1)
-        times[::2] = np.arange(k, k + chunk + 1) * h  # t = k h, as the steps' own
+        count = chunk if steps is None else max(0, min(chunk, steps - k))
+        times = np.empty(2 * count + 1)
+        times[::2] = np.arange(k, k + count + 1) * h  # t = k h, as the steps' own
         times[1::2] = times[:-1:2] + 0.5 * h  # t + h/2
         table, first = stages.references(times), k
         return table, 0
@@ -272,8 +276,8 @@ def staged(stages, plants, width, h, failed, limit=None):
     def step(k, t, S):
         i = 2 * (k - first)
         references = table
-        if not 0 <= i < 2 * chunk - 1:  # (a call of rows(k) per step costs 0.1 µs)
-            references, i = rows(k)
+        if not 0 <= i < len(table) - 2:  # (a call of rows(k) per step costs 0.1 µs)
+            references, i = rows(k, 2)
         half = t + 0.5 * h
         if stages(0, t, h, S, work, references, i):
             note(failed, stages.failures(Q, info))
@@ -294,7 +298,7 @@ def staged(stages, plants, width, h, failed, limit=None):
         return S_next, outputs
 
     def sample(k, t, S):
-        if stages(0, t, h, S, work, *rows(k)):
+        if stages(0, t, h, S, work, *rows(k, 0)):
             note(failed, stages.failures(Q, info))
         if limit is not None:
             delivered()
@@ -303,7 +307,7 @@ def staged(stages, plants, width, h, failed, limit=None):
     return step, sample
 
 
-def ideal(dt):
+def ideal(dt, steps=None):
     """The paper's continuous closed loop as a batch stepper: RK4 over :func:`loop`.
 
     A stepper is ``stepper(plants, controllers, failed, rows) -> (step, sample)``,
@@ -313,7 +317,8 @@ def ideal(dt):
     :func:`~cartesian_smc.sim.rollouts.simulate_batch`'s ``runs``), for steppers
     that keep something per run (:mod:`cartesian_smc.sim.realistic`).  A law
     with compiled stages (a ``stages(plants)`` method that does not return
-    None) is stepped by :func:`staged`.
+    None) is stepped by :func:`staged`, whose references stop at ``steps`` (the
+    run's number of steps; None: no end).
     """
 
     def stepper(plants, controllers, failed, rows=None):  # rows: unused here
@@ -321,7 +326,7 @@ def ideal(dt):
         stages = law.stages(plants) if hasattr(law, "stages") else None
         if stages is not None:
             width = plants[0].nq + plants[0].n + n_state(controllers[0])
-            return staged(stages, plants, width, dt, failed)
+            return staged(stages, plants, width, dt, failed, steps=steps)
         F, plus = loop(plants, controllers, failed, law), plus_of(plants)
 
         def step(k, t, S):

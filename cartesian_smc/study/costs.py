@@ -211,6 +211,9 @@ def bench(controller_name, repeats, number, experiment_repeats, robot: str = "pa
         repeats,
         number,
     )
+    # step k = 0 at each recorded state: the compiled stages then read step 0's row of
+    # their reference table at every call (a table sampled again per point would be
+    # timed too); the references' values do not change a step's cost
     step1 = ideal(dt)([plant], [controller], {})[0]
     step_states = [(p[0], np.concatenate((p[1], p[2], p[5]))[None]) for p in points]
     step = measure(

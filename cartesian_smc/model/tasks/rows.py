@@ -126,10 +126,10 @@ class OneRow:
 
     def _one(self, q, v=None):
         """task_rows' buffer for B = 1: x, J and J̇ (zeros without v), flat, one after another."""
-        if self._arguments is None:
-            self._arguments = _KernelRows([self.task])._arguments
+        if self._arguments is None:  # _arguments set last: threads sharing the robot see all
             m, n = self.task.m, self.task.model.nv
             self._shape, self._ends = (m, n), (m, m + m * n, m + 2 * m * n)
+            self._arguments = _KernelRows([self.task])._arguments
         Q = np.ascontiguousarray(q, dtype=float)[None]
         with_velocity = v is not None
         V = np.ascontiguousarray(v, dtype=float)[None] if with_velocity else Q
