@@ -149,6 +149,7 @@ def timing_figure(timings, title: str, reference=None):
         A vertical line and its label, e.g. ``(1000.0, "1 kHz period")``.
     """
     fig, ax = subplots(figsize=(8, 0.42 * len(timings) + 1.5))
+    fig.get_layout_engine().set(w_pad=6 / 72)  # the longest name's first letter inside the figure
     timings = timings[::-1]
     medians = [t.median for t in timings]
     spread = [[t.median - t.q1 for t in timings], [t.q3 - t.median for t in timings]]
