@@ -32,6 +32,7 @@ from cartesian_smc.numerics.kernels.generalised import factor_generalised
 from cartesian_smc.sim.rollouts import Run, simulate_batch
 from cartesian_smc.sim.steppers import CHUNK, ideal, law_of
 from cartesian_smc.study import Scenario, build, run
+from cartesian_smc.study.building import run_batch
 from cartesian_smc.trajectory.orientation import ConstantOrientation
 from cartesian_smc.trajectory.paths import Circle, CustomTrajectory, FigureEight, SetPoint
 from cartesian_smc.trajectory.pose import PoseTrajectory
@@ -331,3 +332,14 @@ def test_the_stages_ask_no_reference_past_the_runs_end():
     run_ = Run(plant, law, own, built.q0, np.zeros(plant.n), {})
     (result,) = simulate_batch([run_], dt=dt, steps=steps)
     assert isinstance(result, Result) and result.status == "complete" and len(result.t) == steps + 1
+
+
+def test_runs_of_other_chain_structures_share_no_batch():
+    """ur5 and z1 (6 revolute joints, a 6-D pose each, chains of other joint types): run
+    together they are batched apart, each by the compiled stages, as each alone."""
+    scenarios = [Scenario("case2", robot=robot, duration=0.05) for robot in ("ur5", "z1")]
+    for together, scenario in zip(run_batch(scenarios), scenarios, strict=True):
+        (alone,) = run_batch([scenario])
+        assert together.status == alone.status == "complete"
+        np.testing.assert_array_equal(together.u, alone.u)
+        np.testing.assert_array_equal(together.q, alone.q)

@@ -30,6 +30,7 @@ from ..control.protocol import n_state
 from ..errors import RunInterrupted, SimulationError, SingularJacobianError, format_vector
 from ..io.result import Result
 from ..numerics.batching import key, sample
+from ..numerics.kernels.chain import structure
 from ..numerics.kernels.stages import record, within
 from .steppers import ideal
 
@@ -52,7 +53,14 @@ class Run(NamedTuple):
 
 
 def batch_group(plant, controller) -> tuple:
-    """Runs with equal keys can share a batch: the same controller class and dimensions."""
+    """Runs with equal keys can share a batch: the same controller class and dimensions.
+
+    And the same task kind and chain structure of the plant and of the
+    controller's estimate (if it has one): rows of one structure are stepped by
+    the compiled stages where the law has them, so that a run takes the same
+    path, and gives the same numbers, alone and in any batch.
+    """
+    estimate = getattr(controller, "estimate", None)
     return (
         type(controller).__module__,
         type(controller).__qualname__,
@@ -62,7 +70,16 @@ def batch_group(plant, controller) -> tuple:
         plant.m,
         n_state(controller),
         key(getattr(controller, "sign", None)) if hasattr(controller, "sign") else None,
+        _structure(plant),
+        _structure(estimate) if hasattr(estimate, "task") else None,
     )
+
+
+def _structure(robot) -> tuple:
+    """A robot's task kind and chain structure (:class:`~cartesian_smc.model.tasks.TaskRows`'
+    groups)."""
+    task = robot.task
+    return task.kind, structure(task.model, task.frame_id)
 
 
 class _Record:
