@@ -82,9 +82,12 @@ def test_a_lock_left_by_a_killed_writer_is_taken_over(tmp_path, spawn):
 
 def test_two_simulate_runs_into_one_folder_leave_the_files_of_one(tmp_path, spawn):
     """The first (γ_p = 20, 60 s) holds the folder; the second (γ_p = 1) is refused while
-    it runs; the first, interrupted, leaves its partial run, and every file left is its."""
+    it runs; the first, interrupted, leaves its partial run, and every file left is its.
+
+    The first run's sensor noise keeps it on the Python stepper (about 6 s for its 60 s):
+    the compiled stages would finish it in about 1.3 s, before the second is refused."""
     command = [*CLI, "simulate", "--controller", "tbg", "--out", str(tmp_path),
-               "--gamma-p", "20", "--duration", "60"]
+               "--gamma-p", "20", "--duration", "60", "--noise-q", "1e-9"]
     first = spawn(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=_env())
     deadline = time.monotonic() + 120
     while f"pid {first.pid}" not in _read(tmp_path / "writer.lock"):
