@@ -40,7 +40,7 @@ import numpy as np
 from ..errors import OrientationSingularityError
 from ..model.tasks import TaskRows
 from ..model.tasks.rotation import MAX_ROTATION_ANGLE
-from ..numerics.batching import ExactRepr, sample, shared, stack
+from ..numerics.batching import ExactRepr, Latest, sample, shared, stack
 from ..numerics.generalised import refusal as rank_refusal
 from ..numerics.kernels.stages import carve
 from ..numerics.linalg import refusal
@@ -117,7 +117,9 @@ class _SlidingLaw:
              for c, w, e in zip(controllers, widths, estimates, strict=True)]
         )
         self._null = NullSpaceRows.of(controllers, estimates)
-        self._last = (None, None)
+        # RK4's second and third stages share a time, and a step's first stage is the
+        # previous step's last: the last time's values are kept
+        self._at = Latest(self._references_at)
         self._tasks = TaskRows([e.task for e in estimates])
         self._groups = [
             (None if len(self._tasks.groups) == 1 else rows, self._gains[rows],
@@ -125,28 +127,18 @@ class _SlidingLaw:
             for rows, arguments in self._tasks.groups
         ]
 
-    def _at(self, t):
-        """(x_d, ẋ_d, α₂) at t, each (B, m) or (1, m): evaluated once per distinct t.
-
-        RK4's second and third stages share a time, and a step's first stage
-        is the previous step's last: the last time's values are kept (one
-        tuple, replaced whole, so that a thread reading it sees one time's).
-        """
-        last = self._last
-        if last[0] == t:
-            return last[1]
+    def _references_at(self, t):
+        """(x_d, ẋ_d, α₂) at t, each (B, m) or (1, m) (:attr:`_at` keeps the last time's)."""
         m = self._m
         x_d, xdot_d, _ = self._reference(t)
-        values = x_d.reshape(-1, m), xdot_d.reshape(-1, m), self._alpha(t).reshape(-1, m)
-        self._last = (t, values)
-        return values
+        return x_d.reshape(-1, m), xdot_d.reshape(-1, m), self._alpha(t).reshape(-1, m)
 
     def references(self, times):
         """(x_d, ẋ_d, α₂) at each of ``times`` (s, shape (N,)): the table of :meth:`stages`.
 
         Sampled at once (:func:`~cartesian_smc.numerics.batching.sample`: vectorised for
         the built-in trajectories and schedules, one call per time for one's own), with
-        :meth:`_at`'s values.
+        :meth:`_references_at`'s values.
 
         Returns
         -------
