@@ -173,7 +173,8 @@ def main(argv=None):
     }
     payload["timings"] = [t.as_dict() for t in timings.values()]
     write_results(
-        args.out, "sweeps", payload, timings.values(), f"One sweep of {n} runs (0.5 s each)"
+        args.out, "sweeps", payload, timings.values(), f"One sweep of {n} runs (0.5 s each)",
+        unit="s", per="sweep",
     )
     return rows
 

@@ -59,3 +59,18 @@ def test_peers_agree_with_pinocchio_to_1e9(tmp_path):
         assert out.count(f"  {row}  ") == 1, row  # one row of the table
     differences = json.loads((tmp_path / "peers.json").read_text())["largest_relative_differences"]
     assert len(differences) == 4 and max(differences.values()) <= 1e-9
+
+
+def test_a_timing_chart_draws_its_bars_in_the_unit_it_names():
+    from cartesian_smc.study.timing import Timing
+    from cartesian_smc.view import plots
+
+    sweep = Timing("batched, 1 worker", 0.85e6, 0.80e6, 0.90e6, 3, 1)  # 0.85 s, in µs
+    fig = plots.timing_figure([sweep], "one sweep", unit="s", per="sweep")
+    ax = fig.axes[0]
+    assert ax.get_xlabel().startswith("median time per sweep (s, log scale)")
+    (bar,) = ax.patches
+    assert bar.get_width() == pytest.approx(0.85)
+    assert [t.get_text() for t in ax.texts] == ["0.85"]
+    with pytest.raises(ValueError, match="unit must be one of .*'min'"):
+        plots.timing_figure([sweep], "one sweep", unit="min")

@@ -110,7 +110,7 @@ def machine_info(packages=("pin", "numpy", "scipy", "cartesian-smc")) -> dict:
     }
 
 
-def write_results(out, stem: str, payload: dict, timings, title: str, reference=None):
+def write_results(out, stem: str, payload: dict, timings, title: str, reference=None, **chart):
     """Write a benchmark's ``<stem>.json`` (with :func:`machine_info`) and ``<stem>.png``.
 
     Parameters
@@ -126,7 +126,9 @@ def write_results(out, stem: str, payload: dict, timings, title: str, reference=
     title : str
         Title of the chart.
     reference : (float, str), optional
-        A vertical line on the chart and its label.
+        A vertical line on the chart (µs) and its label.
+    **chart
+        ``unit`` and ``per`` of :func:`~cartesian_smc.view.plots.timing_figure`.
 
     Returns
     -------
@@ -138,7 +140,7 @@ def write_results(out, stem: str, payload: dict, timings, title: str, reference=
 
     payload = {"machine": machine_info(), **payload}
     written = [write_text(out / f"{stem}.json", json.dumps(payload, indent=2))]
-    fig = plots.timing_figure(list(timings), title, reference=reference)
+    fig = plots.timing_figure(list(timings), title, reference=reference, **chart)
     written.append(plots.save(fig, out / f"{stem}.png"))
     for path in written:
         print(f"wrote {path}")

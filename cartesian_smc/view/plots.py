@@ -13,7 +13,7 @@ import textwrap
 
 import numpy as np
 from matplotlib.figure import Figure
-from matplotlib.ticker import MaxNLocator, NullFormatter
+from matplotlib.ticker import FuncFormatter, LogLocator, MaxNLocator, NullFormatter
 
 __all__ = [
     "tracking_figure",
@@ -136,35 +136,51 @@ def path_figure(results):
     return fig
 
 
-def timing_figure(timings, title: str, reference=None):
-    """Horizontal bars of median per-call cost (µs) with quartile whiskers.
+#: The units a timing chart can show its bars in, and their size in µs.
+TIME_UNITS = {"µs": 1.0, "ms": 1e3, "s": 1e6}
+
+
+def timing_figure(timings, title: str, reference=None, unit: str = "µs", per: str = "call"):
+    """Horizontal bars of median cost with quartile whiskers.
 
     Parameters
     ----------
     timings : list of cartesian_smc.study.timing.Timing
-        The bars, top to bottom.
+        The bars, top to bottom (their times in µs).
     title : str
         Title of the chart.
     reference : (float, str), optional
-        A vertical line and its label, e.g. ``(1000.0, "1 kHz period")``.
+        A vertical line (µs) and its label, e.g. ``(1000.0, "1 kHz period")``.
+    unit : {"µs", "ms", "s"}, optional
+        The unit the bars are drawn and labelled in.
+    per : str, optional
+        What one timing is of, for the axis label ("call", "sweep").
     """
+    if unit not in TIME_UNITS:
+        raise ValueError(f"unit must be one of {sorted(TIME_UNITS)}, got {unit!r}")
+    scale = 1.0 / TIME_UNITS[unit]
     fig, ax = subplots(figsize=(8, 0.42 * len(timings) + 1.5))
     fig.get_layout_engine().set(w_pad=6 / 72)  # the longest name's first letter inside the figure
     timings = timings[::-1]
-    medians = [t.median for t in timings]
-    spread = [[t.median - t.q1 for t in timings], [t.q3 - t.median for t in timings]]
+    medians = [t.median * scale for t in timings]
+    spread = [[(t.median - t.q1) * scale for t in timings],
+              [(t.q3 - t.median) * scale for t in timings]]
     rows = np.arange(len(timings))  # positions, not names: two bars may share a name
     ax.barh(rows, medians, xerr=spread, color="#1f77b4", capsize=3)
     ax.set_yticks(rows, [t.name for t in timings])
     ax.set_ylim(-0.6, len(timings) - 0.4)
     for y, t in zip(rows, timings, strict=True):
-        ax.text(t.q3 * 1.2, y, f"{t.median:.3g}", va="center", fontsize=8)
+        ax.text(t.q3 * scale * 1.2, y, f"{t.median * scale:.3g}", va="center", fontsize=8)
     if reference is not None:
-        ax.axvline(reference[0], color="#d62728", lw=1, label=reference[1])
+        ax.axvline(reference[0] * scale, color="#d62728", lw=1, label=reference[1])
         ax.legend(loc="lower right", fontsize=8)
     ax.set_xscale("log")
-    ax.xaxis.set_minor_formatter(NullFormatter())  # the decades only: minor labels collide
-    ax.set_xlabel("median time per call (µs, log scale); whiskers: quartiles")
+    low, high = ax.get_xlim()
+    if high < 100 * low:  # within two decades: 1, 2 and 5 of each, in plain numbers
+        ax.xaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+        ax.xaxis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
+    ax.xaxis.set_minor_formatter(NullFormatter())  # minor labels collide
+    ax.set_xlabel(f"median time per {per} ({unit}, log scale); whiskers: quartiles")
     ax.set_title(textwrap.fill(title, 60), fontsize=10)  # within the axes, in characters
     ax.grid(axis="x", alpha=0.3, which="both")
     return fig
