@@ -9,11 +9,11 @@ from cartesian_smc.io.result import Result
 from cartesian_smc.study.metrics import (
     chattering,
     control_energy,
-    ripple_moves,
     settling_time,
     strict_json,
     summarize,
 )
+from cartesian_smc.study.ripple import ripple_moves
 
 
 def _result(t, err, u, period=None, limits=(200.0, 100.0)):

@@ -16,14 +16,13 @@ import numpy as np
 from .metrics import (
     BAND,
     CHATTERING_LIMIT_FRACTION,
-    NUMERICAL_CHANGE,
     TRANSIENT_FRACTION,
     chattering,
     error_norm,
-    ripple_moves,
     steady_window,
     transient_window,
 )
+from .ripple import NUMERICAL_CHANGE, ripple_moves
 
 __all__ = [
     "robustness_section",

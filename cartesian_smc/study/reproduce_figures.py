@@ -80,7 +80,7 @@ def draw(job):
 
 def ripple_traces(pair, seconds: float = 0.25):
     """(label, traces) of a run at dt and at dt/2: the ripple over the last ``seconds`` s."""
-    from .metrics import ripple_cutoff, ripple_signal
+    from .ripple import ripple_cutoff, ripple_signal
 
     traces = []
     for r in pair:

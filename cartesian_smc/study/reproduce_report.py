@@ -5,10 +5,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from ..model.robots import PAPER_Q0
-from .metrics import BAND, CHATTERING_LIMIT_FRACTION, ripple_moves
+from .metrics import BAND, CHATTERING_LIMIT_FRACTION
 from .report import format_mm, format_settling, render_claims, robustness_section, rule_table
 from .reproduce_setup import READINGS, RUNS, SEEDS, TUNED_GAMMA_P, verdicts
 from .reproduce_studies import gamma_p_study, gamma_study, kd_study, sliding_table
+from .ripple import ripple_moves
 
 __all__ = ["ReportInputs", "render_report"]
 

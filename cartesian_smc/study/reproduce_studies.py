@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..control.gain_rules import PAPER_GAINS
-from .metrics import chattering, error_norm, ripple_moves, steady_window
+from .metrics import chattering, error_norm, steady_window
 from .report import (
     SLIDING_BAND,
     chatters,
@@ -20,6 +20,7 @@ from .report import (
     sliding_forms,
 )
 from .reproduce_setup import GAMMA_GRID, GAMMA_P_GRID, KD_FACTORS, KD_GAMMA_P, READINGS
+from .ripple import ripple_moves
 
 __all__ = ["gamma_study", "gamma_p_study", "kd_rows", "kd_study", "sliding_table"]
 

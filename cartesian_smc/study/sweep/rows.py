@@ -61,7 +61,7 @@ def run_points(points) -> list:
 
     A point's row is the same whichever points it runs with.
     """
-    from ..metrics import ripple_signals
+    from ..ripple import ripple_signals
 
     ran = run_batch([p.scenario for p in points], with_plants=True)
     highs = ripple_signals([outcome for outcome, _ in ran])  # one filter call for the batch
@@ -85,7 +85,7 @@ def outcome_columns(controller: str, outcome, plant, high=None) -> dict:
     for the run with ``with_plants``: its result, or the exception that stopped or
     refused it (a row with its status and reason, never an exception), and the true
     robot it ran on.  ``high`` is the ripple signal of its torques, when the caller
-    filtered the batch's together (:func:`~cartesian_smc.study.metrics.ripple_signals`).
+    filtered the batch's together (:func:`~cartesian_smc.study.ripple.ripple_signals`).
     """
     row = {k: math.nan for k in _METRICS}
     row.update(status="complete", reason="", chatters=False, meets_claim=False)
