@@ -37,30 +37,25 @@ import functools
 
 import numpy as np
 
-from ..errors import OrientationSingularityError
 from ..model.tasks import TaskRows
-from ..model.tasks.rotation import MAX_ROTATION_ANGLE
 from ..numerics.batching import ExactRepr, Latest, sample, shared, stack
 from ..numerics.generalised import refusal as rank_refusal
-from ..numerics.kernels.stages import carve
-from ..numerics.linalg import refusal
+from ..numerics.kernels.stages import carve, stage_constants
 from .base import Controller
 from .gain_space import Gain
 from .gains import check_schedule, damping_gain, diagonal_gain, positive_scalar
 from .nullspace import NullSpaceRows, redundancy_for, reference_velocity
 from .sliding_kernels import (
     DONE,
-    ORIENTATION,
-    PLANT_ORIENTATION,
     UNDECIDED,
     damping_rows,
     null_rows,
     sliding_law,
     sliding_stage,
-    stage_constants,
     surfaces,
     undecided_jacobians,
 )
+from .stage_rows import reference_table, row_failures
 from .tbg import ConstantGain, TimeBaseGenerator
 
 __all__ = ["ExactSign", "SmoothSign", "SlidingModeCartesian", "sliding_law", "surfaces"]
@@ -147,12 +142,7 @@ class _SlidingLaw:
             share the trajectory and the schedule, else B.
         """
         x_d, xdot_d, _ = sample(self._reference, times)
-        parts = [np.reshape(a, (len(times), -1, self._m))
-                 for a in (x_d, xdot_d, sample(self._alpha, times))]
-        table = np.empty((len(times), 3, max(p.shape[1] for p in parts), self._m))
-        for i, part in enumerate(parts):
-            table[:, i] = part
-        return table
+        return reference_table(self._m, len(times), x_d, xdot_d, sample(self._alpha, times))
 
     def _kernel(self, t, Q, V, X, Xdot, Z):
         """:func:`sliding_law`'s buffer for every row: one call per task group."""
@@ -207,16 +197,7 @@ class _SlidingLaw:
 
     def _failures(self, Q, J, info):
         """``{row: exception}`` of the rows the kernel refused (Ĵ at Q where it was)."""
-        limits = np.broadcast_to(self._rcond_min, (len(Q),))
-        failures = {}
-        for b in np.flatnonzero(info[:, 0]).tolist():
-            status, value = info[b]
-            if status in (ORIENTATION, PLANT_ORIENTATION):  # the estimate's, or the plant's
-                failures[b] = OrientationSingularityError(value, MAX_ROTATION_ANGLE)
-            else:
-                J_b = self._estimates[b]._jacobian(Q[b]) if J is None else J[b]
-                failures[b] = refusal(J_b, Q[b], value, float(limits[b]), "Ĵ")
-        return failures
+        return row_failures(self._estimates, self._rcond_min, "Ĵ", Q, J, info)
 
     def stages(self, plants):
         """The compiled RK4 stages of these rows on their true robots, or None.
@@ -266,7 +247,7 @@ def _sliding_stages(law, plant_tasks, shared_scratch):
         dls = np.broadcast_to(null.dls, (B,))
         rows = null_rows(*null.rows, dls, m)
     limits = np.broadcast_to(law._rcond_min, (B,))
-    constants = stage_constants(law._gains, law._minus_K_d, *plant_tasks.groups[0][1],
+    constants = stage_constants(n, law._gains, law._minus_K_d, *plant_tasks.groups[0][1],
                                 *law._groups[0][3])
     kernel = functools.partial(sliding_stage, *constants, law._full, shared_scratch, rows)
     refused = {}  # the rows the SVD refused at the last stage

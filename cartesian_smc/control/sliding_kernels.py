@@ -34,28 +34,24 @@ from ..numerics.kernels.cache import njit
 from ..numerics.kernels.generalised import accepted, generalised_scratch, row_apply
 from ..numerics.kernels.generalised import row_factor as generalised_factor
 from ..numerics.kernels.lu import row_factor, row_solve
-from ..numerics.kernels.stages import offsets, stage_state
+from ..numerics.kernels.stages import (
+    DONE,
+    ORIENTATION,
+    PLANT_ORIENTATION,
+    SINGULAR,
+    UNDECIDED,
+    offsets,
+    stage_arrays,
+    stage_state,
+)
 from ..numerics.kernels.tasks import row_task, scratch, unpack
 from .nullspace_kernels import row_posture_velocity
 
 __all__ = [
-    "surfaces", "sliding_law", "damping_rows", "sliding_stage", "stage_constants", "DONE",
+    "surfaces", "sliding_law", "damping_rows", "sliding_stage", "DONE",
     "SINGULAR", "ORIENTATION", "PLANT_ORIENTATION", "UNDECIDED", "null_rows",
     "undecided_jacobians",
 ]
-
-#: A row's status in the kernels' ``info[:, 0]``: computed (Ĵ's rcond beside it).
-DONE = 0.0
-#: A row's status: Ĵ refused (its rcond beside it).
-SINGULAR = 1.0
-#: A row's status: the estimate's orientation refused (the rotation angle beside it).
-ORIENTATION = 2.0
-#: A row's status: the plant's orientation refused at a stage (the rotation angle beside it).
-PLANT_ORIENTATION = 3.0
-#: A row's status: a generalised inverse's rank bound did not accept Ĵ (the bound beside
-#: it): the SVD decides (:func:`~cartesian_smc.numerics.generalised.refusal`).
-UNDECIDED = 4.0
-
 
 @njit(inline="always")
 def _row_surface(t, x, xdot, z, x_d, xdot_d, r, alpha, a, kappa, S_e):
@@ -306,56 +302,6 @@ def sliding_law(t, Q, V, X, Xdot, Z, x_d, xdot_d, alpha, gains, minus_K_d, full,
     return out
 
 
-def stage_constants(gains, minus_K_d, plant_ints, plant_floats, ints, floats):
-    """:func:`sliding_stage`'s ``constants`` and ``integers``: a batch's arrays in two.
-
-    Where the plants' and the estimates' task arrays differ only in their
-    rows' parameters (one task kind, chain and axes), they go as one layout
-    of 2B rows, the plants' first (:func:`_merged`): one :func:`unpack` a
-    call instead of two (its seven reshapes cost about 0.4 µs).
-
-    numba's dispatch costs about 55 ns per array argument against 2 ns for a
-    slice and 25 ns for a reshape in the kernel: the gains and the task
-    arrays (:func:`sliding_law`'s, the plants' and the estimates') go as one
-    float and one int64 array, ``integers`` starting with n and the ends of
-    the parts (:func:`_stage_arrays`); the gains (B, m + 3) and −K_d2
-    (B, n, n) first, row-major, read flat at their offsets.
-    """
-    n = minus_K_d.shape[1]
-    merged = _merged(plant_ints, plant_floats, ints, floats, len(gains))
-    if merged is not None:  # no plants' arrays of their own (p = 0 in the kernel)
-        plant_ints, plant_floats, (ints, floats) = plant_ints[:0], plant_floats[:0], merged
-    ends = np.cumsum([gains.size, minus_K_d.size, plant_floats.size])
-    head = np.array([n, *ends, len(plant_ints)], dtype=np.int64)
-    constants = np.concatenate((gains.ravel(), minus_K_d.ravel(), plant_floats, floats))
-    return constants, np.concatenate((head, plant_ints, ints)).astype(np.int64)
-
-
-def _merged(plant_ints, plant_floats, ints, floats, B):
-    """:func:`~cartesian_smc.numerics.kernels.tasks.pack`'s arrays of the plants' and then
-    the estimates' rows as one layout of 2B rows, or None where their headers differ."""
-    nj = int(ints[4])
-    head = 1 + 3 * nj  # max_angle and the joints' axes; then the rows' parts
-    if not (np.array_equal(plant_ints, ints)
-            and np.array_equal(plant_floats[:head], floats[:head])):
-        return None
-    parts = [floats[:head]]
-    start = head
-    for size in (12 * nj, 12, 9, 6, 9):  # per row: placements, frame, axes, normal, R_refᵀ
-        end = start + size * B
-        parts += [plant_floats[start:end], floats[start:end]]
-        start = end
-    return ints, np.concatenate(parts)
-
-
-@njit(inline="always")
-def _stage_arrays(constants, integers):
-    """:func:`stage_constants`'s parts: n, where −K_d2 starts in ``constants`` (the gains
-    start at 0), and the plants' and the estimates' task arrays."""
-    n, e0, e1, e2, p = integers[0], integers[1], integers[2], integers[3], integers[4]
-    return (n, e0, integers[5 : 5 + p], constants[e1:e2], integers[5 + p :], constants[e2:])
-
-
 @njit
 def sliding_stage(constants, integers, full, shared_scratch, null, stage, t, h, S, work,
                   references, index):
@@ -367,9 +313,9 @@ def sliding_stage(constants, integers, full, shared_scratch, null, stage, t, h, 
     Parameters
     ----------
     constants, integers : ndarray
-        :func:`stage_constants` of the rows' gains, −K_d2 and the estimates'
-        task arrays (as :func:`sliding_law`'s) and of the plants' task arrays
-        (the true robots measured), or one layout of both.
+        :func:`~cartesian_smc.numerics.kernels.stages.stage_constants` of the rows'
+        gains, −K_d2 and the estimates' task arrays (as :func:`sliding_law`'s) and of
+        the plants' task arrays (the true robots measured), or one layout of both.
     full : bool
         Whether K_d2 is a full matrix.
     shared_scratch : bool
@@ -407,7 +353,7 @@ def sliding_stage(constants, integers, full, shared_scratch, null, stage, t, h, 
     B, width = S.shape
     x_d, xdot_d, alpha = references[index, 0], references[index, 1], references[index, 2]
     m = x_d.shape[1]
-    n, e_K, plant_ints, plant_floats, ints, floats = _stage_arrays(constants, integers)
+    n, e_K, plant_ints, plant_floats, ints, floats = stage_arrays(constants, integers)
     e_Q, e_V, e_U, _, e_info, e_out = offsets(B, width, n)  # work read flat: no views
     if len(plant_ints) == 0:  # one layout: the plants' rows 0 … B − 1, the estimates' B … 2B − 1
         layout = unpack(ints, floats, 2 * B)

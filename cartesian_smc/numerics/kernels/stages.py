@@ -31,7 +31,23 @@ import numpy as np
 
 from .cache import njit
 
-__all__ = ["stage_buffer", "offsets", "carve", "stage_state", "rk4_sum", "within", "record"]
+__all__ = [
+    "stage_buffer", "offsets", "carve", "stage_state", "rk4_sum", "within", "record",
+    "stage_constants", "stage_arrays", "DONE", "SINGULAR", "ORIENTATION", "PLANT_ORIENTATION",
+    "UNDECIDED",
+]
+
+#: A row's status in the kernels' ``info[:, 0]``: computed (the Jacobian's rcond beside it).
+DONE = 0.0
+#: A row's status: the law's Jacobian refused (its rcond beside it).
+SINGULAR = 1.0
+#: A row's status: the law's model's orientation refused (the rotation angle beside it).
+ORIENTATION = 2.0
+#: A row's status: the plant's orientation refused at a stage (the rotation angle beside it).
+PLANT_ORIENTATION = 3.0
+#: A row's status: a generalised inverse's rank bound did not accept Ĵ (the bound beside
+#: it): the SVD decides (:func:`~cartesian_smc.numerics.generalised.refusal`).
+UNDECIDED = 4.0
 
 def stage_buffer(B: int, width: int, n: int, m: int):
     """The buffer of B rows of state width ``width``, n joints and task dimension m, and its views.
@@ -156,3 +172,54 @@ def record(samples, count, k, rows, S, X, Xdot, U):
         for i in range(n):
             samples[r, k, width + 2 * m + i] = U[b, i]
         count[r] = k + 1
+
+
+def stage_constants(n, gains, second, plant_ints, plant_floats, ints, floats):
+    """A stage kernel's ``constants`` and ``integers``: a batch's arrays in two.
+
+    ``gains`` and ``second`` are two blocks of the rows' gains (Case 2: its
+    gains (B, m + 3) and −K_d2 (B, n, n); Case 1: (α₁, rcond_min) (B, m + 1)
+    and (−K_d1, −Γ) (B, n + p)), read flat at their offsets.  Where the
+    plants' and the models' task arrays differ only in their rows' parameters
+    (one task kind, chain and axes), they go as one layout of 2B rows, the
+    plants' first (:func:`_merged`): one
+    :func:`~cartesian_smc.numerics.kernels.tasks.unpack` a call instead of two
+    (its seven reshapes cost about 0.4 µs).
+
+    numba's dispatch costs about 55 ns per array argument against 2 ns for a
+    slice and 25 ns for a reshape in the kernel: the gains and the task
+    arrays (the plants' and the models') go as one float and one int64 array,
+    ``integers`` starting with n and the ends of the parts (:func:`stage_arrays`).
+    """
+    merged = _merged(plant_ints, plant_floats, ints, floats, len(gains))
+    if merged is not None:  # no plants' arrays of their own (p = 0 in the kernel)
+        plant_ints, plant_floats, (ints, floats) = plant_ints[:0], plant_floats[:0], merged
+    ends = np.cumsum([gains.size, second.size, plant_floats.size])
+    head = np.array([n, *ends, len(plant_ints)], dtype=np.int64)
+    constants = np.concatenate((gains.ravel(), second.ravel(), plant_floats, floats))
+    return constants, np.concatenate((head, plant_ints, ints)).astype(np.int64)
+
+
+def _merged(plant_ints, plant_floats, ints, floats, B):
+    """:func:`~cartesian_smc.numerics.kernels.tasks.pack`'s arrays of the plants' and then
+    the models' rows as one layout of 2B rows, or None where their headers differ."""
+    nj = int(ints[4])
+    head = 1 + 3 * nj  # max_angle and the joints' axes; then the rows' parts
+    if not (np.array_equal(plant_ints, ints)
+            and np.array_equal(plant_floats[:head], floats[:head])):
+        return None
+    parts = [floats[:head]]
+    start = head
+    for size in (12 * nj, 12, 9, 6, 9):  # per row: placements, frame, axes, normal, R_refᵀ
+        end = start + size * B
+        parts += [plant_floats[start:end], floats[start:end]]
+        start = end
+    return ints, np.concatenate(parts)
+
+
+@njit(inline="always")
+def stage_arrays(constants, integers):
+    """:func:`stage_constants`'s parts: n, where the second block starts in ``constants``
+    (the gains start at 0), and the plants' and the models' task arrays."""
+    n, e0, e1, e2, p = integers[0], integers[1], integers[2], integers[3], integers[4]
+    return (n, e0, integers[5 : 5 + p], constants[e1:e2], integers[5 + p :], constants[e2:])
