@@ -76,12 +76,14 @@ def _pool(workers: int):
     """The lanes of one worker pool for the whole of :func:`reproduce` (None for ``workers`` ≤ 1).
 
     The modules every phase needs are imported first, and the compiled kernels
-    loaded by a run of 0.1 s, its sweep row and its S_e (the stages, the
-    metrics' kinematics, the surfaces: every kernel a run of the report calls),
+    loaded by a run of 0.1 s of Case 2 and one of Case 1, Case 2's sweep row and
+    its S_e (the stages, the metrics' kinematics, the surfaces: every kernel a
+    run of the report calls),
     so that the workers, forked from this process, do neither once each (the
     first time after installing numba compiles them here).  The law's batched
-    kernel (``sliding_law``, the Python loop's) is not among them: the report's
-    runs of Case 2 and the TBG, saturated ones included, take the compiled stages.
+    kernels (``sliding_law``, ``adaptive_references``, the Python loop's) are not
+    among them: the report's runs of Case 1, Case 2 and the TBG, saturated ones
+    included, take the compiled stages.
     The workers are forked here, by a first task, before the benchmark's
     thread starts (a pool forks all of them at its first task): a process forked
     while another thread holds an import's lock inherits the lock held, and its
@@ -95,6 +97,7 @@ def _pool(workers: int):
 
     ((result, plant),) = run_batch([Scenario("case2", dt=1e-3, duration=0.1)],
                                    with_plants=True)
+    run_batch([Scenario("case1", dt=1e-3, duration=0.1)])  # Case 1's stages
     outcome_columns("case2", result, plant)
     build(Scenario("case2"))[1].sliding_error(result)  # the controller's S_e
     if workers <= 1:
