@@ -106,13 +106,21 @@ class RobotDynamics:
         polarization is C(q, q̇) q̇_r = ¼[h(q̇ + q̇_r) − h(q̇ − q̇_r)], and each
         term is a regressor evaluation: Y_r = Y(q, 0, q̈_r) +
         ¼[Y(q, q̇ + q̇_r, 0) − Y(q, q̇ − q̇_r, 0)] (the gravity columns cancel in
-        the difference).
+        the difference), evaluated as two regressors (:func:`reference_regressors`).
         """
         return self._reference_regressor(q, v, v_r, a_r)
 
 
 def reference_regressors(robots, Q, V, V_r, A_r):
     """Y_r of :meth:`Robot.reference_regressor` for each row: shape (B, n, p).
+
+    Two regressor evaluations per row: Y(q, w, a) = Y_M(a) + Y_C(w) + Y_g with
+    Y_C quadratic in w, so that, with c = 1/√8,
+
+        2 Y(q, c (q̇ + q̇_r), q̈_r) − Y(q, ½ (q̇ − q̇_r), q̈_r)
+            = Y_M(q̈_r) + Y_g + ¼ [Y_C(q̇ + q̇_r) − Y_C(q̇ − q̇_r)]
+
+    which is the polarisation of :meth:`Robot.reference_regressor`.
 
     Parameters
     ----------
@@ -125,22 +133,18 @@ def reference_regressors(robots, Q, V, V_r, A_r):
     -------
     ndarray, shape (B, n, p), or (n, p) for unbatched input
     """
-    plus, minus = V + V_r, V - V_r
-    zero = np.zeros(robots[0].n)
+    plus, minus = _C * (V + V_r), 0.5 * (V - V_r)
     regressor = pin.computeJointTorqueRegressor
     if Q.ndim == 1:
         model, data = robots[0].model, robots[0].data
-        Y = regressor(model, data, Q, zero, A_r)
-        Y_plus = regressor(model, data, Q, plus, zero)
-        Y_minus = regressor(model, data, Q, minus, zero)
-    else:
-        Y, Y_plus, Y_minus = [], [], []
-        for robot, q, a, v_plus, v_minus in zip(robots, Q, A_r, plus, minus, strict=True):
-            model, data = robot.model, robot.threads.data
-            Y.append(regressor(model, data, q, zero, a))
-            Y_plus.append(regressor(model, data, q, v_plus, zero))
-            Y_minus.append(regressor(model, data, q, v_minus, zero))
-        Y, Y_plus, Y_minus = np.array(Y), np.array(Y_plus), np.array(Y_minus)
-    # polarization of the Christoffel form: C(q, q̇) q̇_r = ¼[h(q̇ + q̇_r) − h(q̇ − q̇_r)]
-    return Y + 0.25 * (Y_plus - Y_minus)
+        return 2.0 * regressor(model, data, Q, plus, A_r) - regressor(model, data, Q, minus, A_r)
+    Y_plus, Y_minus = [], []
+    for robot, q, a, v_plus, v_minus in zip(robots, Q, A_r, plus, minus, strict=True):
+        model, data = robot.model, robot.threads.data
+        Y_plus.append(regressor(model, data, q, v_plus, a))
+        Y_minus.append(regressor(model, data, q, v_minus, a))
+    return 2.0 * np.array(Y_plus) - np.array(Y_minus)
 
+
+#: c = 1/√8 of :func:`reference_regressors`: 2 c² = ¼.
+_C = 1.0 / np.sqrt(8.0)
