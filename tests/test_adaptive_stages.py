@@ -21,7 +21,7 @@ from cartesian_smc.study import Scenario, build, paper_experiments, run, run_bat
 
 #: Largest difference accepted between the staged and the Python loop's runs, relative to
 #: each field's largest magnitude (at least 1).  Measured over these 0.5 s runs: 5.0e-15
-#: (u of ur5 with the exact model), 5.6e-16 at 95 % error (ẋ), 1.8e-16 on the paper's arm (ẋ).
+#: (u of ur5 with the exact model), 6.7e-16 at 95 % error (ẋ), 1.8e-16 on the paper's arm (ẋ).
 AGREEMENT = 1e-13
 
 
@@ -72,7 +72,7 @@ def test_a_batchs_rows_are_the_runs_alone_bit_for_bit():
 
 def test_a_staged_step_is_the_python_step_for_a_batch_with_its_own_errors(python_loop):
     """One step of 8 ur5 rows whose models differ: the state after it and (x, ẋ, u) at its
-    start (measured 1.1e-16 and 1.1e-13, u of O(1e2) N·m)."""
+    start (measured 5.6e-17 and 1.4e-14, u of O(1e2) N·m)."""
     base = Scenario("case1", robot="ur5")
     batch = [build(base.replace(dynamic_error=e, kinematic_error=e))
              for e in np.linspace(0, 0.9, 8)]
@@ -116,7 +116,7 @@ def test_a_singular_row_stops_at_t0_in_the_staged_loop_as_in_the_python_loop(pyt
 
 def test_saturated_case1_takes_its_compiled_stages(monkeypatch):
     """Under saturation alone Case 1 steps through the compiled stages, u clipped before ABA
-    and recorded clipped: the Python loop's run to rounding (measured 2.0e-13 N·m, 1.8e-15
+    and recorded clipped: the Python loop's run to rounding (measured 3.7e-13 N·m, 2.8e-16
     rad/s over 0.5 s), in a batch as alone, bit for bit."""
     import cartesian_smc.sim.realistic as realistic
     import cartesian_smc.sim.steppers as steppers
@@ -141,3 +141,25 @@ def test_redundant_and_damped_rows_keep_the_python_loop(robot, gains):
     """(N3)–(N4) are NumPy's: no stages for a redundant arm or a damped inverse."""
     plant, controller, _ = build(Scenario("case1", robot=robot, gains=gains or {}))
     assert law_of([controller]).stages([plant]) is None
+
+
+def test_a_law_of_two_chain_structures_is_each_rows_law():
+    """ur5's and z1's rows in one law (one reference call per task group): each row's u and
+    Θ̂̇ are its law's alone, bit for bit."""
+    built = [build(Scenario("case1", robot=robot)) for robot in ("ur5", "z1")]
+    controllers = [b[1] for b in built]
+    law = law_of(controllers)
+    assert len(law._groups) == 2
+    rng = np.random.default_rng(5)
+    Q = np.array([b[0].home for b in built]) + 0.1 * rng.standard_normal((2, 6))
+    V = 0.3 * rng.standard_normal((2, 6))
+    measured = [b[0]._position_jacobian(q) for b, q in zip(built, Q, strict=True)]
+    X = np.array([x for x, _ in measured])
+    Xdot = np.array([J @ v for (_, J), v in zip(measured, V, strict=True)])
+    Z = np.array([c.model.theta for c in controllers])
+    U, Zdot, failures = law(0.1, Q, V, X, Xdot, Z)
+    assert not failures
+    for b, controller in enumerate(controllers):
+        u, zdot = controller.torque(0.1, Q[b], V[b], X[b], Xdot[b], Z[b])
+        np.testing.assert_array_equal(U[b], u)
+        np.testing.assert_array_equal(Zdot[b], zdot)

@@ -54,6 +54,7 @@ class _AdaptiveLaw:
         self._models = models
         self._m, self._n = models[0].m, models[0].n
         self._tasks = TaskRows([m.task for m in models])
+        self._groups = self._tasks.groups  # [(rows, the kernel's task arrays)]
         self._null = NullSpaceRows.of(controllers, models)
         #: per row (α₁, rcond_min) (B, m + 1) and (−K_d1, −Γ) (B, n + p): the kernels' gains
         self._gains = np.array([[*c.alpha, c.model.rcond_min] for c in controllers])
@@ -73,16 +74,18 @@ class _AdaptiveLaw:
     def _square(self, t, Q, V, X, Xdot):
         """(q̇_r, q̈_r, S_r1, failures) of a square J, (B, n) each: the compiled reference."""
         m = self._m
-        x_d, xdot_d, xddot_d = (np.reshape(a, (-1, m)) for a in self._reference(t))
+        x_d, xdot_d, xddot_d = self._reference(t)
+        x_d, xdot_d, xddot_d = x_d.reshape(-1, m), xdot_d.reshape(-1, m), xddot_d.reshape(-1, m)
         Q, V = np.ascontiguousarray(Q), np.ascontiguousarray(V)
         B, n = Q.shape
-        sizes = (n, n, n, m * n, 2)
-        if len(self._tasks.groups) == 1:
+        e0, e1, e2 = B * n, 2 * B * n, 3 * B * n  # the ends of q̇_r, q̈_r, S_r1; then J, info
+        e3 = e2 + B * m * n
+        if len(self._groups) == 1:
             out = adaptive_references(Q, V, X, Xdot, x_d, xdot_d, xddot_d, self._gains,
-                                      *self._tasks.groups[0][1])
+                                      *self._groups[0][1])
         else:  # one call per task group, each block of its buffer into its rows of the batch's
-            out = np.empty(B * sum(sizes))
-            for rows, arguments in self._tasks.groups:
+            out = np.empty(B * (3 * n + m * n + 2))
+            for rows, arguments in self._groups:
                 def pick(a, rows=rows):
                     return a if len(a) == 1 else np.ascontiguousarray(a[rows])
 
@@ -90,19 +93,17 @@ class _AdaptiveLaw:
                                            pick(xdot_d), pick(xddot_d), self._gains[rows],
                                            *arguments)
                 start, k = 0, len(rows)
-                for size in sizes:
+                for size in (n, n, n, m * n, 2):
                     block = out[start * B : (start + size) * B].reshape(B, size)
                     block[rows] = part[start * k : (start + size) * k].reshape(k, size)
                     start += size
-        e = np.cumsum(sizes) * B
-        V_r, A_r, S_r = (out[a:b].reshape(B, n) for a, b in ((0, e[0]), (e[0], e[1]),
-                                                              (e[1], e[2])))
-        info = out[e[3]:].reshape(B, 2)
+        info = out[e3:].reshape(B, 2)
         failures = {}
         if info[:, 0].any():
-            J = out[e[2]:e[3]].reshape(B, m, n)
+            J = out[e2:e3].reshape(B, m, n)
             failures = row_failures(self._models, self._rcond_min, "J", Q, J, info)
-        return V_r, A_r, S_r, failures
+        return (out[:e0].reshape(B, n), out[e0:e1].reshape(B, n), out[e1:e2].reshape(B, n),
+                failures)
 
     def _redundant(self, t, Q, V, X, Xdot):
         """(q̇_r, q̈_r, S_r1, failures) by (N3)–(N4), or the damped inverse (:mod:`.nullspace`)."""
@@ -167,7 +168,7 @@ class _AdaptiveLaw:
         """
         plant_tasks = TaskRows([p.task for p in plants])
         if (self._null is not None or plants[0].nq != plants[0].n
-                or len(self._tasks.groups) != 1 or len(plant_tasks.groups) != 1):
+                or len(self._groups) != 1 or len(plant_tasks.groups) != 1):
             return None
         return _adaptive_stages(self, plant_tasks, plant_tasks.same_structure(self._tasks))
 
@@ -182,7 +183,7 @@ def _adaptive_stages(law, plant_tasks, shared_scratch):
     B, n = law._gains.shape[0], law._n
     p = law._damping.shape[1] - n
     constants = stage_constants(n, law._gains, law._damping, *plant_tasks.groups[0][1],
-                                *law._tasks.groups[0][1])
+                                *law._groups[0][1])
     rows = np.empty(B * (3 * n + p))
     V_r, A_r = rows[: B * n].reshape(B, n), rows[B * n : 2 * B * n].reshape(B, n)
     kernel = functools.partial(adaptive_stage, *constants, shared_scratch)
