@@ -77,7 +77,7 @@ class _AdaptiveLaw:
         x_d, xdot_d, xddot_d = self._reference(t)
         x_d, xdot_d, xddot_d = x_d.reshape(-1, m), xdot_d.reshape(-1, m), xddot_d.reshape(-1, m)
         Q, V = np.ascontiguousarray(Q), np.ascontiguousarray(V)
-        B, n = Q.shape
+        B, n = V.shape  # q may have more coordinates (nq > n: continuous joints)
         e0, e1, e2 = B * n, 2 * B * n, 3 * B * n  # the ends of q̇_r, q̈_r, S_r1; then J, info
         e3 = e2 + B * m * n
         if len(self._groups) == 1:

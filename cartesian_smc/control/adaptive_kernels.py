@@ -124,7 +124,7 @@ def adaptive_references(Q, V, X, Xdot, x_d, xdot_d, xddot_d, gains, ints, floats
 
     Parameters
     ----------
-    Q, V : ndarray, shape (B, n)
+    Q, V : ndarray, shape (B, nq), (B, n)
         Joint positions (rad) and velocities (rad/s).
     X, Xdot : ndarray, shape (B, m)
         Measured task position (m, rad) and velocity.

@@ -18,7 +18,7 @@ change, joint friction); a single run is a batch of one.  Per run and step:
   gives q̈;
 * the recorded x, ẋ are the true ones at the step's start.
 
-Under saturation alone a law with compiled stages (Case 2's, the TBG's) is
+Under saturation alone a law with compiled stages (Case 2's, the TBG's, Case 1's) is
 stepped by :func:`~cartesian_smc.sim.steppers.staged`, u clipped at the limits
 before ABA and recorded clipped: the same loop, to rounding.
 

@@ -7,7 +7,7 @@ every RK4 stage each row's task point is measured on its true robot
 the true robots' forward dynamics give q̈: Pinocchio's ``abaInParallel`` for
 the rows whose plants share one dynamic model, ABA row by row otherwise
 (:func:`loop`, :class:`PlantDynamics`).  :func:`ideal` is the paper's
-continuous loop integrated by RK4; a law with compiled stages (Case 2's)
+continuous loop integrated by RK4; a law with compiled stages (Case 2's, Case 1's)
 is stepped by :func:`staged` instead, one compiled call per stage
 (measurement, law and the stage's state) with ABA between two;
 :mod:`cartesian_smc.sim.realistic` builds its stepper from the Python parts.
