@@ -2,9 +2,14 @@
 
 import importlib
 import inspect
+import json
+import os
 import shutil
+import subprocess
+import sys
 
 import numba
+import pytest
 from numba.core import config
 from numba.core.registry import CPUDispatcher
 
@@ -55,3 +60,50 @@ def test_a_function_of_ones_own_keeps_numbas_cache_setting(tmp_path, monkeypatch
     assert config.CACHE_DIR == ""  # restored after the package's kernel was decorated
     own = numba.njit(cache=False)(lambda x: x + 2)
     assert kernel(1) == 2 and own(1) == 3
+
+
+_WARMUP = r"""
+import json, os, sys, time
+from cartesian_smc.control.sliding_kernels import sliding_stage
+from cartesian_smc.study import warmup
+
+def no_child():
+    try:
+        os.waitpid(-1, os.WNOHANG)
+    except ChildProcessError:
+        return True
+    return False
+
+spec = warmup.CHILD[0].kernel
+out = {"cached_before": warmup.cached(spec)}
+start = time.perf_counter()
+try:
+    with warmup.compiling():
+        time.sleep(1.0)  # the child is compiling
+        raise KeyboardInterrupt
+except KeyboardInterrupt:
+    out["interrupted_s"] = time.perf_counter() - start
+out["no_child_after_interrupt"] = no_child()
+with warmup.compiling():
+    pass  # all of it in the child
+out["no_child_after_wait"] = no_child()
+out["cached_after"] = warmup.cached(spec)
+out["warm_starts_none"] = warmup._start(warmup.CHILD) is None
+warmup.sliding_stages()  # the stage called here: loaded from the child's cache entry
+out["hits"], out["misses"] = sum(sliding_stage.stats.cache_hits.values()), \
+    sum(sliding_stage.stats.cache_misses.values())
+print(json.dumps(out))
+"""
+
+
+@pytest.mark.slow
+def test_the_warmup_child_compiles_the_stage_into_the_cache_and_leaves_no_process(tmp_path):
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    done = subprocess.run([sys.executable, "-c", _WARMUP], env=env, capture_output=True,
+                          text=True, timeout=600, check=True)
+    out = json.loads(done.stdout.strip().splitlines()[-1])
+    assert out == {**out, "cached_before": False, "no_child_after_interrupt": True,
+                   "no_child_after_wait": True, "cached_after": True,
+                   "warm_starts_none": True, "hits": 1, "misses": 0}
+    assert out["interrupted_s"] < 5  # killed at once, not waited for
+    assert (tmp_path / f"cartesian_smc-{cache.source_hash(cache.SOURCES)}").is_dir()

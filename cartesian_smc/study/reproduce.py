@@ -76,10 +76,13 @@ def _pool(workers: int):
     """The lanes of one worker pool for the whole of :func:`reproduce` (None for ``workers`` ≤ 1).
 
     The modules every phase needs are imported first, and the compiled kernels
-    loaded by a run of 0.1 s, its sweep row and its S_e (the stages, the
-    metrics' kinematics, the surfaces: every kernel a run of the report calls),
-    so that the workers, forked from this process, do neither once each (the
-    first time after installing numba compiles them here).  The law's batched
+    loaded by a run of 0.1 s (alone and in a batch of two), its sweep row and
+    its S_e (the stages, the metrics' kinematics, the surfaces: every kernel a
+    run of the report calls, in each signature it is called with), so that the
+    workers, forked from this process, do neither once each.  The first time
+    after installing numba compiles them here, on two cores with more than one
+    worker: Case 2's stage in a child process (:mod:`.warmup`) while this one
+    compiles the task and LU kernels, then loads the stage from the cache.  The law's batched
     kernel (``sliding_law``, the Python loop's) is not among them: the report's
     runs of Case 2 and the TBG, saturated ones included, take the compiled stages.
     The workers are forked here, by a first task, before the benchmark's
@@ -87,14 +90,19 @@ def _pool(workers: int):
     while another thread holds an import's lock inherits the lock held, and its
     own import of that module then waits forever.
     """
-    import scipy.signal  # noqa: F401 - the metrics' filters (ripple)
-
-    from ..view import plots  # noqa: F401 - matplotlib
     from .scenario import Scenario
     from .sweep.rows import outcome_columns
+    from .warmup import CHILD, compiling
 
-    ((result, plant),) = run_batch([Scenario("case2", dt=1e-3, duration=0.1)],
-                                   with_plants=True)
+    with compiling(CHILD if workers > 1 else ()):  # the stages' kernel in a child meanwhile
+        import scipy.signal  # noqa: F401 - the metrics' filters (ripple)
+
+        from ..view import plots  # noqa: F401 - matplotlib
+
+        build(Scenario("case2"))  # the task and LU kernels (its workspace check)
+    short = Scenario("case2", dt=1e-3, duration=0.1)
+    for rows in (1, 2):  # a batch of one's outputs, and a batch's (column views: layout "A")
+        (result, plant), *_ = run_batch([short] * rows, with_plants=True)
     outcome_columns("case2", result, plant)
     build(Scenario("case2"))[1].sliding_error(result)  # the controller's S_e
     if workers <= 1:

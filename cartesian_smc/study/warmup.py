@@ -1,0 +1,159 @@
+"""A first run's compilation on two cores: kernel groups compiled in a child process meanwhile.
+
+The first run after installing compiles the kernels into numba's disk cache
+(:mod:`cartesian_smc.numerics.kernels.cache`), one after another in one
+process: the task kernel, the checked LU and the law's RK4 stage each take
+seconds of CPU.  :func:`compiling` starts one child process (a new Python,
+``python -m cartesian_smc.study.warmup``) that compiles the groups of
+:data:`CHILD` into the same cache while this process goes on, and waits for it
+on leaving; a kernel the child compiled is then loaded from the cache by its
+first call here (as a second run loads every kernel).  The child
+
+* is skipped when each group's kernel is in the cache already (a warm run);
+* compiles nothing unless its cache folder is this process's (an
+  environment that differs);
+* ignores SIGINT and runs in a session of its own, so that Ctrl-C reaches
+  this process alone, which then kills it (:func:`compiling` kills it on
+  any exception); on Linux the kernel kills it when this process dies;
+* is a new Python rather than a fork: it inherits no thread's lock, and a
+  process pool's (daemonic) worker may start it.
+
+A group is a function that compiles its kernels by calling them the way a run
+does, without calling the kernels of the other groups (each kernel is then
+compiled by one process; a callee both need, compiled by both at once, is
+written twice with the same contents, each file replaced atomically by numba).
+Adding a group is one entry of :data:`CHILD`.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+from contextlib import contextmanager
+from typing import NamedTuple
+
+from ..io.processes import SIGNAL_SLICE, die_with_parent
+
+__all__ = ["Group", "CHILD", "compiling", "sliding_stages", "cached"]
+
+
+def sliding_stages() -> None:
+    """Compile Case 2's RK4 stage (``sliding_stage``, the TBG's too) by one step on the paper's arm.
+
+    The controller is built on the paper's arm directly, without
+    :func:`~cartesian_smc.study.building.build` and its workspace check
+    (which calls the task and LU kernels, compiled meanwhile by the parent).
+    """
+    import numpy as np
+
+    from ..control.gain_rules import PAPER_GAINS
+    from ..control.sliding import SlidingModeCartesian
+    from ..model.assets import paper_arm
+    from ..model.robots import PAPER_Q0
+    from ..sim.steppers import law_of, staged
+    from ..trajectory import Circle
+
+    robot = paper_arm()
+    controller = SlidingModeCartesian(robot, Circle(), **PAPER_GAINS["case2"])
+    stages = law_of([controller]).stages([robot])
+    width = robot.nq + robot.n + controller.n_state
+    step, _ = staged(stages, [robot], width, 1e-3, {})
+    state = np.zeros((1, width))
+    state[0, : robot.nq] = PAPER_Q0
+    step(0, 0.0, state)
+
+
+class Group(NamedTuple):
+    """Kernels compiled together: ``compile()`` compiles ``kernel`` (and what it calls)."""
+
+    kernel: str
+    compile: object
+
+
+#: The groups the child process compiles: (module:kernel, compiling function) each.
+CHILD = (
+    Group("cartesian_smc.control.sliding_kernels:sliding_stage", sliding_stages),
+)
+
+
+def _kernel(spec: str):
+    """The dispatcher ``module:name`` names."""
+    import importlib
+
+    module, name = spec.split(":")
+    return getattr(importlib.import_module(module), name)
+
+
+def cached(spec: str) -> bool:
+    """Whether numba's disk cache holds an entry of the kernel ``module:name``.
+
+    Reads the kernel's cache index (an index of another numba version or of
+    other sources counts as none).
+    """
+    cache = getattr(_kernel(spec), "_cache", None)  # numba's Cache: not public
+    try:
+        return bool(cache._cache_file._load_index())
+    except (AttributeError, OSError, EOFError, ValueError):
+        return False
+
+
+def _start(groups):
+    """The child compiling ``groups``, or None (nothing to compile there, or no cache)."""
+    from ..numerics.kernels.cache import FOLDER
+
+    names = [g.compile.__name__ for g in groups if not cached(g.kernel)]
+    if FOLDER is None or not names:
+        return None
+    # the child finds modules where this process does (this package among them)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
+    return subprocess.Popen(
+        [sys.executable, "-m", __name__, str(os.getpid()), FOLDER, *names],
+        stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, env=env,
+        start_new_session=True,
+    )
+
+
+@contextmanager
+def compiling(groups=CHILD):
+    """The groups compiled in a child process while the body runs here; waited for on leaving.
+
+    Nothing is started for a group already cached, nor without a cache folder
+    (:data:`~cartesian_smc.numerics.kernels.cache.FOLDER`).  The wait returns
+    every :data:`~cartesian_smc.io.processes.SIGNAL_SLICE` seconds to the
+    interpreter, so that Ctrl-C is handled at once; on any exception the
+    child is killed.  A child that fails only leaves its kernels to be
+    compiled here, at their first call (its error is on stderr).
+    """
+    child = _start(groups)
+    try:
+        yield
+        while child is not None and child.poll() is None:
+            try:
+                child.wait(timeout=SIGNAL_SLICE)
+            except subprocess.TimeoutExpired:
+                pass
+    finally:
+        if child is not None and child.poll() is None:
+            child.kill()
+            child.wait()
+
+
+def _child(argv) -> int:
+    """The child's work: ``PARENT FOLDER NAME...``; compiles the named groups of :data:`CHILD`."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    parent, folder, *names = argv
+    die_with_parent(int(parent))
+    from ..numerics.kernels.cache import FOLDER
+
+    if FOLDER != folder:  # another cache: what it compiled would not be found
+        return 2
+    chosen = {g.compile.__name__: g.compile for g in CHILD}
+    for name in names:
+        chosen[name]()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(_child(sys.argv[1:]))
