@@ -394,11 +394,12 @@ class SlidingModeCartesian(Controller):
 
     def sliding_error(self, result) -> np.ndarray:
         """S_e over a recorded run, shape (N, m): zero while the sliding mode holds."""
-        t = np.asarray(result.t, dtype=float)
+        # copies: writable arrays whatever the result's, so that the kernel compiles once
+        t = np.array(result.t, dtype=float)
         references = [self.trajectory(tk)[:2] for tk in t]
         x_d = np.array([r[0] for r in references], dtype=float)
         xdot_d = np.array([r[1] for r in references], dtype=float)
         alpha = np.array([self.alpha(tk) for tk in t], dtype=float)
         kappa = np.full(len(t), self.kappa)
-        rows = (np.ascontiguousarray(a, dtype=float) for a in (result.x, result.xdot, result.z))
+        rows = (np.array(a, dtype=float) for a in (result.x, result.xdot, result.z))
         return surfaces(t, *rows, x_d, xdot_d, alpha, kappa)
