@@ -19,15 +19,22 @@ first call here (as a second run loads every kernel).  The child
   process pool's (daemonic) worker may start it.
 
 A group is a function that compiles its kernels by calling them the way a run
-does, without calling the kernels of the other groups (each kernel is then
-compiled by one process; a callee both need, compiled by both at once, is
-written twice with the same contents, each file replaced atomically by numba).
-Adding a group is one entry of :data:`CHILD`.
+does, without calling the kernels of the other groups, so that each kernel is
+compiled by one process.  numba's cache keeps an index file and data files
+per function, each written to a temporary file and renamed over the old one:
+two processes writing different functions write different files, and two
+writing one function's entries in the same signatures, in the same order (a
+callee both groups need, such as the LU's Hager estimate, compiled by both
+at once) write the same names with the same contents.  One function compiled
+in different signatures by both at once could lose an index entry, or give
+two entries one data file: a group must not do that.  Adding a group is one
+entry of :data:`CHILD`.
 """
 
 from __future__ import annotations
 
 import os
+import pickle
 import signal
 import subprocess
 import sys
@@ -95,12 +102,12 @@ def cached(spec: str) -> bool:
     cache = getattr(_kernel(spec), "_cache", None)  # numba's Cache: not public
     try:
         return bool(cache._cache_file._load_index())
-    except (AttributeError, OSError, EOFError, ValueError):
+    except (AttributeError, OSError, EOFError, ValueError, pickle.UnpicklingError):
         return False
 
 
 def _start(groups):
-    """The child compiling ``groups``, or None (nothing to compile there, or no cache)."""
+    """The child compiling ``groups``, or None (nothing to compile there, no cache, no child)."""
     from ..numerics.kernels.cache import FOLDER
 
     names = [g.compile.__name__ for g in groups if not cached(g.kernel)]
@@ -108,11 +115,14 @@ def _start(groups):
         return None
     # the child finds modules where this process does (this package among them)
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
-    return subprocess.Popen(
-        [sys.executable, "-m", __name__, str(os.getpid()), FOLDER, *names],
-        stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, env=env,
-        start_new_session=True,
-    )
+    try:
+        return subprocess.Popen(
+            [sys.executable, "-m", __name__, str(os.getpid()), FOLDER, *names],
+            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, env=env,
+            start_new_session=True,
+        )
+    except OSError:  # no interpreter to start: everything is compiled here
+        return None
 
 
 @contextmanager
