@@ -64,6 +64,7 @@ def test_a_function_of_ones_own_keeps_numbas_cache_setting(tmp_path, monkeypatch
 
 _WARMUP = r"""
 import json, os, sys, time
+from cartesian_smc.control.adaptive_kernels import adaptive_stage
 from cartesian_smc.control.sliding_kernels import sliding_stage
 from cartesian_smc.study import warmup
 
@@ -74,8 +75,8 @@ def no_child():
         return True
     return False
 
-spec = warmup.CHILD[0].kernel
-out = {"cached_before": warmup.cached(spec)}
+specs = [g.kernel for g in warmup.CHILD]
+out = {"cached_before": any(warmup.cached(s) for s in specs)}
 start = time.perf_counter()
 try:
     with warmup.compiling():
@@ -87,23 +88,24 @@ out["no_child_after_interrupt"] = no_child()
 with warmup.compiling():
     pass  # all of it in the child
 out["no_child_after_wait"] = no_child()
-out["cached_after"] = warmup.cached(spec)
-out["warm_starts_none"] = warmup._start(warmup.CHILD) is None
-warmup.sliding_stages()  # the stage called here: loaded from the child's cache entry
-out["hits"], out["misses"] = sum(sliding_stage.stats.cache_hits.values()), \
-    sum(sliding_stage.stats.cache_misses.values())
+out["cached_after"] = all(warmup.cached(s) for s in specs)
+out["warm_starts_none"] = warmup._start(warmup.CHILD) == []
+warmup.sliding_stages()  # the stages called here: loaded from the children's cache entries
+warmup.adaptive_stages()
+out["hits"] = [sum(k.stats.cache_hits.values()) for k in (sliding_stage, adaptive_stage)]
+out["misses"] = [sum(k.stats.cache_misses.values()) for k in (sliding_stage, adaptive_stage)]
 print(json.dumps(out))
 """
 
 
 @pytest.mark.slow
-def test_the_warmup_child_compiles_the_stage_into_the_cache_and_leaves_no_process(tmp_path):
+def test_the_warmup_children_compile_the_stages_into_the_cache_and_leave_no_process(tmp_path):
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
     done = subprocess.run([sys.executable, "-c", _WARMUP], env=env, capture_output=True,
                           text=True, timeout=600, check=True)
     out = json.loads(done.stdout.strip().splitlines()[-1])
     assert out == {**out, "cached_before": False, "no_child_after_interrupt": True,
                    "no_child_after_wait": True, "cached_after": True,
-                   "warm_starts_none": True, "hits": 1, "misses": 0}
+                   "warm_starts_none": True, "hits": [1, 1], "misses": [0, 0]}
     assert out["interrupted_s"] < 5  # killed at once, not waited for
     assert (tmp_path / f"cartesian_smc-{cache.source_hash(cache.SOURCES)}").is_dir()

@@ -81,9 +81,9 @@ def _pool(workers: int):
     the surfaces: every kernel a run of the report calls, in each signature it
     is called with), so that the workers, forked from this process, do neither
     once each.  The first time after installing numba compiles them here, on two
-    cores with more than one worker: Case 2's stage in a child process
-    (:mod:`.warmup`) while this one compiles the task and LU kernels, then loads
-    the stage from the cache.  The laws' batched kernels (``sliding_law``,
+    cores with more than one worker: Case 2's and Case 1's stages in a child
+    process each (:mod:`.warmup`) while this one compiles the task and LU
+    kernels, then loads the stages from the cache.  The laws' batched kernels (``sliding_law``,
     ``adaptive_references``, the Python loop's) are not among them: the report's
     runs of Case 1, Case 2 and the TBG, saturated ones included, take the
     compiled stages.
@@ -96,7 +96,7 @@ def _pool(workers: int):
     from .sweep.rows import outcome_columns
     from .warmup import CHILD, compiling
 
-    with compiling(CHILD if workers > 1 else ()):  # the stages' kernel in a child meanwhile
+    with compiling(CHILD if workers > 1 else ()):  # the stages' kernels in children meanwhile
         import scipy.signal  # noqa: F401 - the metrics' filters (ripple)
 
         from ..view import plots  # noqa: F401 - matplotlib

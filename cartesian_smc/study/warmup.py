@@ -2,14 +2,14 @@
 
 The first run after installing compiles the kernels into numba's disk cache
 (:mod:`cartesian_smc.numerics.kernels.cache`), one after another in one
-process: the task kernel, the checked LU and the law's RK4 stage each take
-seconds of CPU.  :func:`compiling` starts one child process (a new Python,
-``python -m cartesian_smc.study.warmup``) that compiles the groups of
-:data:`CHILD` into the same cache while this process goes on, and waits for it
-on leaving; a kernel the child compiled is then loaded from the cache by its
-first call here (as a second run loads every kernel).  The child
+process: the task kernel, the checked LU and each law's RK4 stage take
+seconds of CPU.  :func:`compiling` starts a child process per group of
+:data:`CHILD` (a new Python, ``python -m cartesian_smc.study.warmup``) that
+compiles it into the same cache while this process goes on, and waits for
+them on leaving; a kernel a child compiled is then loaded from the cache by
+its first call here (as a second run loads every kernel).  A child
 
-* is skipped when each group's kernel is in the cache already (a warm run);
+* is skipped when its group's kernel is in the cache already (a warm run);
 * compiles nothing unless its cache folder is this process's (an
   environment that differs);
 * ignores SIGINT and runs in a session of its own, so that Ctrl-C reaches
@@ -43,11 +43,11 @@ from typing import NamedTuple
 
 from ..io.processes import SIGNAL_SLICE, die_with_parent
 
-__all__ = ["Group", "CHILD", "compiling", "sliding_stages", "cached"]
+__all__ = ["Group", "CHILD", "compiling", "sliding_stages", "adaptive_stages", "cached"]
 
 
-def sliding_stages() -> None:
-    """Compile Case 2's RK4 stage (``sliding_stage``, the TBG's too) by one step on the paper's arm.
+def _one_step(kind, name: str) -> None:
+    """One RK4 step of the controller class ``kind`` at ``name``'s paper gains on the paper's arm.
 
     The controller is built on the paper's arm directly, without
     :func:`~cartesian_smc.study.building.build` and its workspace check
@@ -56,20 +56,33 @@ def sliding_stages() -> None:
     import numpy as np
 
     from ..control.gain_rules import PAPER_GAINS
-    from ..control.sliding import SlidingModeCartesian
     from ..model.assets import paper_arm
     from ..model.robots import PAPER_Q0
     from ..sim.steppers import law_of, staged
     from ..trajectory import Circle
 
     robot = paper_arm()
-    controller = SlidingModeCartesian(robot, Circle(), **PAPER_GAINS["case2"])
+    controller = kind(robot, Circle(), **PAPER_GAINS[name])
     stages = law_of([controller]).stages([robot])
     width = robot.nq + robot.n + controller.n_state
     step, _ = staged(stages, [robot], width, 1e-3, {})
     state = np.zeros((1, width))
     state[0, : robot.nq] = PAPER_Q0
     step(0, 0.0, state)
+
+
+def sliding_stages() -> None:
+    """Compile Case 2's RK4 stage (``sliding_stage``, the TBG's too) by one step."""
+    from ..control.sliding import SlidingModeCartesian
+
+    _one_step(SlidingModeCartesian, "case2")
+
+
+def adaptive_stages() -> None:
+    """Compile Case 1's RK4 stages (``adaptive_stage``, ``adaptive_stage_torques``) by one step."""
+    from ..control.adaptive import AdaptiveCartesian
+
+    _one_step(AdaptiveCartesian, "case1")
 
 
 class Group(NamedTuple):
@@ -79,9 +92,10 @@ class Group(NamedTuple):
     compile: object
 
 
-#: The groups the child process compiles: (module:kernel, compiling function) each.
+#: The groups compiled in child processes, one each: (module:kernel, compiling function).
 CHILD = (
     Group("cartesian_smc.control.sliding_kernels:sliding_stage", sliding_stages),
+    Group("cartesian_smc.control.adaptive_kernels:adaptive_stage", adaptive_stages),
 )
 
 
@@ -106,48 +120,54 @@ def cached(spec: str) -> bool:
         return False
 
 
-def _start(groups):
-    """The child compiling ``groups``, or None (nothing to compile there, no cache, no child)."""
+def _start(groups) -> list:
+    """The children compiling ``groups``, one per group not cached (none without a cache
+    folder, or when no interpreter can be started: everything is then compiled here)."""
     from ..numerics.kernels.cache import FOLDER
 
     names = [g.compile.__name__ for g in groups if not cached(g.kernel)]
-    if FOLDER is None or not names:
-        return None
-    # the child finds modules where this process does (this package among them)
+    if FOLDER is None:
+        return []
+    # a child finds modules where this process does (this package among them)
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
-    try:
-        return subprocess.Popen(
-            [sys.executable, "-m", __name__, str(os.getpid()), FOLDER, *names],
-            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, env=env,
-            start_new_session=True,
-        )
-    except OSError:  # no interpreter to start: everything is compiled here
-        return None
+    children = []
+    for name in names:
+        try:
+            children.append(subprocess.Popen(
+                [sys.executable, "-m", __name__, str(os.getpid()), FOLDER, name],
+                stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, env=env,
+                start_new_session=True,
+            ))
+        except OSError:
+            break
+    return children
 
 
 @contextmanager
 def compiling(groups=CHILD):
-    """The groups compiled in a child process while the body runs here; waited for on leaving.
+    """The groups compiled in child processes while the body runs here; waited for on leaving.
 
     Nothing is started for a group already cached, nor without a cache folder
     (:data:`~cartesian_smc.numerics.kernels.cache.FOLDER`).  The wait returns
     every :data:`~cartesian_smc.io.processes.SIGNAL_SLICE` seconds to the
     interpreter, so that Ctrl-C is handled at once; on any exception the
-    child is killed.  A child that fails only leaves its kernels to be
+    children are killed.  A child that fails only leaves its kernels to be
     compiled here, at their first call (its error is on stderr).
     """
-    child = _start(groups)
+    children = _start(groups)
     try:
         yield
-        while child is not None and child.poll() is None:
-            try:
-                child.wait(timeout=SIGNAL_SLICE)
-            except subprocess.TimeoutExpired:
-                pass
+        for child in children:
+            while child.poll() is None:
+                try:
+                    child.wait(timeout=SIGNAL_SLICE)
+                except subprocess.TimeoutExpired:
+                    pass
     finally:
-        if child is not None and child.poll() is None:
-            child.kill()
-            child.wait()
+        for child in children:
+            if child.poll() is None:
+                child.kill()
+                child.wait()
 
 
 def _child(argv) -> int:
