@@ -23,20 +23,17 @@ from __future__ import annotations
 import numpy as np
 
 from ..numerics.batching import ExactRepr
+from ..numerics.kernels.references import (
+    CONSTANT_GAIN,
+    TIME_BASE,
+    reference_at,
+    reference_sample,
+    time_base,
+)
 from .gain_space import Gain
 from .gains import diagonal_gain, positive_scalar
 
 __all__ = ["ConstantGain", "TimeBaseGenerator"]
-
-
-def _power(a, k: int) -> np.ndarray:
-    """a**k of each entry of the array ``a`` as Python computes a float's (the C library's pow).
-
-    NumPy's vectorised power differs from it in the last bit, which the
-    sliding mode amplifies (1e-11 N·m in u over the paper's TBG experiment):
-    Python objects' powers keep :meth:`TimeBaseGenerator.sample` on its calls' bits.
-    """
-    return np.array(np.asarray(a, dtype=object) ** k, dtype=float)
 
 
 class ConstantGain(ExactRepr):
@@ -50,8 +47,13 @@ class ConstantGain(ExactRepr):
         Task dimension.
     """
 
+    #: Its row (α) gives its ``__call__``'s values
+    #: (:func:`~cartesian_smc.numerics.batching.compiled_row`).
+    compiled_call = True
+
     def __init__(self, alpha, m: int):
         self.alpha = diagonal_gain("alpha", alpha, m)
+        self.row = np.concatenate(([CONSTANT_GAIN, m], self.alpha))
 
     def __call__(self, t: float) -> np.ndarray:
         return self.alpha
@@ -85,6 +87,9 @@ class TimeBaseGenerator(ExactRepr):
         How the floor combines with the TBG term (module docstring).
     """
 
+    #: Its row gives its ``__call__``'s values
+    #: (:func:`~cartesian_smc.numerics.batching.compiled_row`).
+    compiled_call = True
     #: What the TBG changes in Case 2's gain space: α is its floor, t_b (s) its deadline.
     gain_space = (
         Gain("alpha", 0.5, 50.0, unit="1/s"),
@@ -107,43 +112,23 @@ class TimeBaseGenerator(ExactRepr):
         if after not in ("sum", "switch"):
             raise ValueError(f"after must be 'sum' or 'switch', got {after!r}")
         self.after = after
+        switch = 1.0 if after == "switch" else 0.0
+        self.row = np.concatenate(  # the powers' exponents 2 and 3 in it (kernel's docstring)
+            ([TIME_BASE, m, self.t_b, self.alpha0, self.delta, switch, 2.0, 3.0],
+             self.alpha_floor)
+        )
 
     def zeta(self, t: float):
         """ζ(t) and ζ̇(t) (1/s) of the quintic time base."""
-        return self._quintic(min(max(t / self.t_b, 0.0), 1.0), pow)
-
-    def _quintic(self, tau, power):
-        """ζ and ζ̇ (1/s) at τ = t / t_b: a float (``power`` = ``pow``) or an array
-        (``power`` = :func:`_power`)."""
-        return (
-            power(tau, 3) * (10.0 - 15.0 * tau + 6.0 * power(tau, 2)),
-            30.0 * power(tau, 2) * power(1.0 - tau, 2) / self.t_b,
-        )
-
-    def _shaped(self, tau, power):
-        """The TBG term α₀ ζ̇ / (1 − ζ + δ) of eq. (32) (1/s) at τ, as :meth:`_quintic`."""
-        zeta, zeta_dot = self._quintic(tau, power)
-        return self.alpha0 * zeta_dot / (1.0 - zeta + self.delta)  # (32)
+        return time_base(self.row, float(t))
 
     def __call__(self, t: float) -> np.ndarray:
-        shaped = self._shaped(min(max(t / self.t_b, 0.0), 1.0), pow)
-        if self.after == "switch":
-            return self.alpha_floor if t >= self.t_b else np.full_like(self.alpha_floor, shaped)
-        return self.alpha_floor + shaped
+        return reference_at(self.row, float(t))[0]
 
     def sample(self, times) -> np.ndarray:
-        """α₂ at each of ``times`` (s, shape (N,)), shape (N, m): :meth:`__call__`'s values.
-
-        The TBG term is 0 outside (0, t_b) (ζ̇ = 0 there); inside, the powers
-        are Python's (:func:`_power`).
-        """
-        times = np.asarray(times, dtype=float)
-        shaped = np.zeros(len(times))
-        ramp = (times > 0.0) & (times < self.t_b)
-        shaped[ramp] = self._shaped(times[ramp] / self.t_b, _power)
-        if self.after == "switch":
-            return np.where(times[:, None] >= self.t_b, self.alpha_floor, shaped[:, None])
-        return self.alpha_floor + shaped[:, None]
+        """α₂ at each of ``times`` (s, shape (N,)), shape (N, m): :meth:`__call__`'s values
+        (the same row function, in one compiled call)."""
+        return reference_sample(self.row, np.ascontiguousarray(times, dtype=float))[0]
 
     def __repr__(self) -> str:
         return (

@@ -10,6 +10,7 @@ what the laws share; each helper built for one row returns unbatched values:
   (trajectories, gain schedules) once per distinct function and gathers the rows;
   :func:`sample` evaluates one at many times at once (the reference tables of
   compiled stages, the desired path of a result);
+* :func:`compiled_row` gives a built-in reference's compiled row (Case 2's one-call torque);
 * :func:`stack` stacks a per-run attribute into an array of shape (B, ...);
 * :class:`RowLaw` runs, row by row, a controller that has no batched law;
 * :class:`Latest` keeps a function of time's last value (an RK4 step asks for
@@ -26,8 +27,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["ExactRepr", "Shared", "shared", "sample", "key", "stack", "RowLaw", "single",
-           "Latest"]
+__all__ = ["ExactRepr", "Shared", "shared", "sample", "compiled_row", "key", "stack", "RowLaw",
+           "single", "Latest"]
 
 
 def key(function):
@@ -106,6 +107,18 @@ def _sampled(function) -> bool:
     """Whether ``function`` has a ``sample`` of the class that defines its ``__call__``."""
     owners = [c for c in type(function).__mro__ if "__call__" in vars(c) or "sample" in vars(c)]
     return bool(owners) and "sample" in vars(owners[0]) and "__call__" in vars(owners[0])
+
+
+def compiled_row(function):
+    """The row of a built-in reference whose ``__call__`` that row gives, else None.
+
+    The row (:mod:`~cartesian_smc.numerics.kernels.references`) of a circle, figure-eight,
+    set point, constant gain or time base generator, whose class defining the
+    ``__call__`` in effect declares ``compiled_call``; None for a function of
+    one's own or a subclass that calls otherwise (it is called).
+    """
+    owner = next((c for c in type(function).__mro__ if "__call__" in vars(c)), None)
+    return function.row if owner is not None and vars(owner).get("compiled_call") else None
 
 
 def shared(functions):

@@ -17,6 +17,13 @@ import numpy as np
 
 from ..errors import format_value, format_vector
 from ..numerics.batching import ExactRepr
+from ..numerics.kernels.references import (
+    CIRCLE,
+    FIGURE_EIGHT,
+    SET_POINT,
+    reference_at,
+    reference_sample,
+)
 from .profiles import minimum_jerk
 
 __all__ = [
@@ -57,7 +64,32 @@ def plane_basis(normal) -> tuple:
     return e1, np.cross(n, e1)
 
 
-class Circle(ExactRepr):
+class _CompiledPath(ExactRepr):
+    """A built-in path evaluated from its row ``self.row`` by the compiled row function
+    :func:`~cartesian_smc.numerics.kernels.references.row_reference` (that module's layout),
+    the one Case 2's compiled torque evaluates."""
+
+    #: The row gives its ``__call__``'s values
+    #: (:func:`~cartesian_smc.numerics.batching.compiled_row`).
+    compiled_call = True
+
+    def __call__(self, t: float):
+        x_d, xdot_d, xddot_d = reference_at(self.row, float(t))
+        return x_d, xdot_d, xddot_d
+
+    def sample(self, times):
+        """(x_d, ẋ_d, ẍ_d) at each of ``times`` (s, shape (N,)), each of shape (N, m):
+        :meth:`__call__`'s values (the same row function, in one compiled call)."""
+        x_d, xdot_d, xddot_d = reference_sample(self.row, np.ascontiguousarray(times, dtype=float))
+        return x_d, xdot_d, xddot_d
+
+
+def _plane_axes(m: int, normal):
+    """(e₁, e₂) of a path's plane: the unit axes for m = 2, :func:`plane_basis` for m = 3."""
+    return plane_basis(normal) if m == 3 else (np.eye(2)[0], np.eye(2)[1])
+
+
+class Circle(_CompiledPath):
     """Circle x_d = c + r (cos φ e₁ + sin φ e₂), φ = φ₀ + 2π t / T.
 
     Parameters
@@ -97,46 +129,11 @@ class Circle(ExactRepr):
         if not period > 0:
             raise ValueError(f"circle period must be > 0 s, got {period!r}")
         self.radius, self.period, self.phase = radius, period, phase
-        self._omega = 2.0 * math.pi / self.period
         self.m = len(self.center)
         self.normal = np.array(normal, dtype=float)
-        if self.m == 3:
-            self._e1, self._e2 = plane_basis(normal)
-
-    def __call__(self, t: float):
-        w, r = self._omega, self.radius
-        phi = self.phase + w * t
-        c, s = math.cos(phi), math.sin(phi)
-        if self.m == 3:
-            e1, e2 = self._e1, self._e2
-            return (
-                self.center + r * (c * e1 + s * e2),
-                r * w * (c * e2 - s * e1),
-                -r * w * w * (c * e1 + s * e2),
-            )
-        return (
-            np.array([self.center[0] + r * c, self.center[1] + r * s]),
-            np.array([-r * w * s, r * w * c]),
-            np.array([-r * w * w * c, -r * w * w * s]),
-        )
-
-    def sample(self, times):
-        """(x_d, ẋ_d, ẍ_d) at each of ``times`` (s, shape (N,)), each of shape (N, m):
-        :meth:`__call__`'s values, vectorised (its operations in its order)."""
-        w, r = self._omega, self.radius
-        phi = self.phase + w * np.asarray(times, dtype=float)
-        c, s = np.cos(phi), np.sin(phi)
-        if self.m == 3:
-            e1, e2, c, s = self._e1, self._e2, c[:, None], s[:, None]
-            return (
-                self.center + r * (c * e1 + s * e2),
-                r * w * (c * e2 - s * e1),
-                -r * w * w * (c * e1 + s * e2),
-            )
-        return (
-            np.stack((self.center[0] + r * c, self.center[1] + r * s), axis=1),
-            np.stack((-r * w * s, r * w * c), axis=1),
-            np.stack((-r * w * w * c, -r * w * w * s), axis=1),
+        omega = 2.0 * math.pi / self.period
+        self.row = np.concatenate(
+            ([CIRCLE, self.m, phase, omega, radius], self.center, *_plane_axes(self.m, normal))
         )
 
     def __repr__(self) -> str:
@@ -178,7 +175,7 @@ class Line(ExactRepr):
         return f"Line(start={self.start.tolist()}, end={self.end.tolist()}, T={self.duration})"
 
 
-class FigureEight(ExactRepr):
+class FigureEight(_CompiledPath):
     """Lemniscate of Gerono: x_d = c + a (sin φ e₁ + ½ sin 2φ e₂), φ = 2π t / T.
 
     Parameters
@@ -203,27 +200,9 @@ class FigureEight(ExactRepr):
             raise ValueError(f"figure-eight size and period must be > 0, got {size!r}, {period!r}")
         self.m = len(self.center)
         self.normal = np.array(normal, dtype=float)
-        self._e = plane_basis(normal) if self.m == 3 else (np.eye(2)[0], np.eye(2)[1])
-        self._omega = 2.0 * math.pi / self.period
-
-    def __call__(self, t: float):
-        phi = self._omega * t
-        return self._at(math.sin(phi), math.cos(phi), math.sin(2 * phi), math.cos(2 * phi))
-
-    def sample(self, times):
-        """(x_d, ẋ_d, ẍ_d) at each of ``times`` (s, shape (N,)), each of shape (N, m):
-        :meth:`__call__`'s values, vectorised (its operations in its order)."""
-        phi = self._omega * np.asarray(times, dtype=float)[:, None]
-        return self._at(np.sin(phi), np.cos(phi), np.sin(2 * phi), np.cos(2 * phi))
-
-    def _at(self, s1, c1, s2, c2):
-        """(x_d, ẋ_d, ẍ_d) from sin φ, cos φ, sin 2φ and cos 2φ: floats, or columns (N, 1)."""
-        w, a = self._omega, self.size
-        e1, e2 = self._e
-        return (
-            self.center + a * (s1 * e1 + 0.5 * s2 * e2),
-            a * w * (c1 * e1 + c2 * e2),
-            -a * w * w * (s1 * e1 + 2.0 * s2 * e2),
+        omega = 2.0 * math.pi / self.period
+        self.row = np.concatenate(
+            ([FIGURE_EIGHT, self.m, omega, self.size], self.center, *_plane_axes(self.m, normal))
         )
 
     def __repr__(self) -> str:
@@ -238,7 +217,7 @@ class FigureEight(ExactRepr):
 PAPER_CIRCLE = Circle()
 
 
-class SetPoint(ExactRepr):
+class SetPoint(_CompiledPath):
     """A constant target x_d (regulation), with zero derivatives.
 
     Parameters
@@ -252,15 +231,7 @@ class SetPoint(ExactRepr):
         if self.x.ndim != 1 or not np.all(np.isfinite(self.x)):
             raise ValueError(f"set-point must be a finite vector (m), got {x!r}")
         self.m = self.x.shape[0]
-        self._zero = np.zeros(self.m)
-
-    def __call__(self, t: float):
-        return self.x.copy(), self._zero.copy(), self._zero.copy()
-
-    def sample(self, times):
-        """(x_d, ẋ_d, ẍ_d) at each of ``times`` (s, shape (N,)), each of shape (N, m)."""
-        shape = (len(times), self.m)
-        return np.broadcast_to(self.x, shape).copy(), np.zeros(shape), np.zeros(shape)
+        self.row = np.concatenate(([SET_POINT, self.m], self.x))
 
     def __repr__(self) -> str:
         return f"SetPoint({self.x.tolist()})"
