@@ -9,6 +9,8 @@ plane, T = 3 s, +95% error, dt = 1 ms), measured when the tests were written:
 * TBG with γ_p = 20: 0.07 mm at t_b = 0.4 s, at most 0.09 mm after.
 """
 
+import math
+
 import numpy as np
 import pytest
 
@@ -133,6 +135,26 @@ def test_time_base_generator_shape():
     assert tbg(0.38)[0] > 50  # the gain peaks just before t_b
     switch = TimeBaseGenerator(0.4, 2.2, 2, after="switch")
     assert switch(0.0)[0] == 0.0 and switch(0.5)[0] == 2.2
+
+
+def test_compiled_references_are_their_formulas_in_python_bit_for_bit():
+    """The compiled row functions: eq. (32) with Python's powers (C's pow, not τ·τ, which
+    differs in the last bit) and the circle with math's cos and sin, at the paper's RK4
+    stage times and others."""
+    tbg, circle = TimeBaseGenerator(0.4, 2.2, 2), PAPER_CIRCLE
+    times = np.concatenate((np.arange(0.0, 0.4, 5e-4), np.random.default_rng(0).random(3000)))
+    for t in times.tolist():
+        tau = min(max(t / 0.4, 0.0), 1.0)
+        zeta = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
+        zeta_dot = 30.0 * tau**2 * (1.0 - tau) ** 2 / 0.4
+        assert tbg.zeta(t) == (zeta, zeta_dot)
+        assert tbg(t)[0] == 2.2 + 1.01 * zeta_dot / (1.0 - zeta + 1e-3)  # (32)
+        w = 2.0 * math.pi / 3.0
+        c, s = math.cos(w * t), math.sin(w * t)
+        x_d, xdot_d, xddot_d = circle(t)
+        assert x_d.tolist() == [0.55 + 0.1 * c, 0.1 * s]
+        assert xdot_d.tolist() == [-0.1 * w * s, 0.1 * w * c]
+        assert xddot_d.tolist() == [-0.1 * w * w * c, -0.1 * w * w * s]
 
 
 def test_smooth_sign_is_tanh():

@@ -1,4 +1,5 @@
-"""Case 2's compiled law against eqs. (12), (13), (17) in NumPy on Pinocchio's Ĵ, every robot."""
+"""Case 2's compiled law against eqs. (12), (13), (17) in NumPy on Pinocchio's Ĵ, every robot;
+its one-call torque against the general path."""
 
 import numpy as np
 import pytest
@@ -6,6 +7,8 @@ import pytest
 from cartesian_smc.control import SlidingModeCartesian, SmoothSign, TimeBaseGenerator
 from cartesian_smc.errors import SingularJacobianError
 from cartesian_smc.model.robots import KNOWN_ROBOTS, home_configuration, load_robot
+from cartesian_smc.numerics.batching import compiled_row, single
+from cartesian_smc.trajectory.paths import Circle, FigureEight, SetPoint
 
 ROWS = 4
 # Measured: the largest relative difference over the table's robots is about 1e-13 (the
@@ -110,3 +113,97 @@ def test_a_singular_row_is_refused_alone_with_its_q_and_rcond():
     assert np.isnan(U[2]).all() and np.isfinite(np.delete(U, 2, axis=0)).all()
     with pytest.raises(SingularJacobianError):
         controllers[2].torque(0.3, Q[2], V[2], X[2], Xdot[2], Z[2])
+
+
+class _Own:
+    """A reference of one's own giving a built-in's values: the general path (Python calls)."""
+
+    def __init__(self, function):
+        self.function = function
+
+    def __call__(self, t):
+        return self.function(t)
+
+
+def _pair(name, trajectory, alpha, sign=None):
+    """The same Case 2 controller with built-in references and with references of one's own."""
+    estimate = load_robot(name).with_parameter_error(0.3, 0.2, random=True, seed=3)
+    gains = dict(K_d=40.0, gamma_p=0.02, kappa=20.0, sign=sign)
+    built_in = SlidingModeCartesian(estimate, trajectory, alpha=alpha, **gains)
+    own = SlidingModeCartesian(estimate, _Own(trajectory), alpha=_Own(built_in.alpha), **gains)
+    return built_in, own
+
+
+def _states(name, count=12, seed=5):
+    """(t, q, v, x, ẋ, z) of robot ``name`` about its home, t = 0 among them."""
+    robot, rng = load_robot(name), np.random.default_rng(seed)
+    home = home_configuration(name, robot)
+    for k in range(count):
+        t = 0.0 if k == 0 else float(rng.uniform(0.0, 3.0))
+        q = home + rng.normal(scale=0.1, size=robot.n)
+        v = rng.normal(size=robot.n)
+        x, xdot = robot.position(q), robot.jacobian(q) @ v
+        z = np.concatenate((rng.normal(scale=0.1, size=robot.m), rng.normal(size=robot.m)))
+        yield t, q, v, x, xdot, z
+
+
+PATHS = {"circle": Circle(), "figure-eight": FigureEight((0.5, 0.1), 0.1, 2.0),
+         "set point": SetPoint([0.5, 0.1])}
+SCHEDULES = {"constant": 30.0, "tbg": TimeBaseGenerator(0.4, 2.2, 2),
+             "tbg switch": TimeBaseGenerator(0.4, [2.2, 3.0], 2, after="switch")}
+
+
+@pytest.mark.parametrize("sign", [None, SmoothSign(0.05)], ids=["sgn", "tanh"])
+@pytest.mark.parametrize("schedule", SCHEDULES)
+@pytest.mark.parametrize("path", PATHS)
+def test_one_call_torque_is_the_general_paths_bit_for_bit(path, schedule, sign):
+    """Built-in references: one compiled call; the same references of one's own: the
+    Python calls and the batched law; the same row functions give the same bits."""
+    built_in, own = _pair("paper", PATHS[path], SCHEDULES[schedule], sign)
+    assert built_in._one_call is not None and own._one_call is None
+    for state in _states("paper"):
+        for got, expected in zip(built_in.torque(*state), own.torque(*state), strict=True):
+            np.testing.assert_array_equal(got, expected)
+
+
+def test_one_call_torque_on_a_3d_task():
+    built_in, own = _pair("finger_edu", Circle((0.0, 0.1, 0.2), 0.05, 2.0, 0.3, (1.0, 0.0, 1.0)),
+                          TimeBaseGenerator(0.4, 2.2, 3))
+    assert built_in._one_call is not None
+    for state in _states("finger_edu"):
+        for got, expected in zip(built_in.torque(*state), own.torque(*state), strict=True):
+            np.testing.assert_array_equal(got, expected)
+
+
+def test_one_call_torque_raises_the_laws_error_for_a_singular_jacobian():
+    built_in, _ = _pair("paper", Circle(), 30.0)
+    q = np.array([0.4, 0.0])  # stretched: Ĵ singular
+    state = (0.3, q, np.ones(2), np.array([0.6, 0.1]), np.zeros(2), np.zeros(4))
+    with pytest.raises(SingularJacobianError) as compiled:
+        built_in.torque(*state)
+    with pytest.raises(SingularJacobianError) as general:
+        single(built_in._law, *state)
+    assert str(compiled.value) == str(general.value)
+    np.testing.assert_array_equal(compiled.value.q, q)
+
+
+class _Shifted(Circle):
+    """A subclass calling otherwise: its own calls, not the circle's row."""
+
+    def __call__(self, t):
+        x_d, xdot_d, xddot_d = super().__call__(t)
+        return x_d + 0.01, xdot_d, xddot_d
+
+
+def test_one_call_torque_applies_only_where_its_row_is_the_call():
+    estimate = load_robot("paper")
+    gains = dict(K_d=40.0, alpha=30.0, gamma_p=0.02, kappa=20.0)
+    assert SlidingModeCartesian(estimate, Circle(), **gains)._one_call is not None
+    for trajectory, extra in ((_Shifted(), {}), (Circle(), {"sign": np.tanh}),
+                              (Circle((0.5, 0.1, 0.0)), {})):  # own sign; a 3-D path on m = 2
+        c = SlidingModeCartesian(estimate, trajectory, **gains, **extra)
+        assert c._one_call is None
+    redundant = load_robot("panda")
+    assert compiled_row(_Shifted()) is None and compiled_row(Circle()) is not None
+    assert SlidingModeCartesian(redundant, SetPoint(np.zeros(6)), 40.0, 30.0, 0.02,
+                                20.0)._one_call is None

@@ -20,8 +20,11 @@ row of a batch, a single run being a batch of one: the estimate's Ĵ, eqs.
 (13), the checked LU solve q̇_r = Ĵ⁻¹ Ẋ_r2 of (12)/(14) and (17).  The
 ideal closed loop steps it stage by stage (:meth:`_SlidingLaw.stages`: one
 compiled call per RK4 stage measures the plants and evaluates the law,
-Pinocchio's ABA between two calls); ``torque`` and the other loops call
-:func:`~.sliding_kernels.sliding_law`.  At t = t₀ = 0, S_e = 0 exactly.  A
+Pinocchio's ABA between two calls); the other loops call
+:func:`~.sliding_kernels.sliding_law`, and so does ``torque`` but for built-in
+references, a square Ĵ and sgn or tanh: one compiled call then evaluates the
+references and the law (:func:`~.torque_kernels.sliding_torque`, the same row
+functions).  At t = t₀ = 0, S_e = 0 exactly.  A
 sign function other than :class:`ExactSign` and :class:`SmoothSign` is
 applied to the kernel's S_e (and such rows take the Python loop).
 
@@ -40,7 +43,7 @@ import numpy as np
 from ..errors import OrientationSingularityError
 from ..model.tasks import TaskRows
 from ..model.tasks.rotation import MAX_ROTATION_ANGLE
-from ..numerics.batching import ExactRepr, Latest, sample, shared, stack
+from ..numerics.batching import ExactRepr, Latest, compiled_row, sample, shared, single, stack
 from ..numerics.generalised import refusal as rank_refusal
 from ..numerics.kernels.stages import carve
 from ..numerics.linalg import refusal
@@ -62,6 +65,7 @@ from .sliding_kernels import (
     undecided_jacobians,
 )
 from .tbg import ConstantGain, TimeBaseGenerator
+from .torque_kernels import sliding_torque, torque_constants
 
 __all__ = ["ExactSign", "SmoothSign", "SlidingModeCartesian", "sliding_law", "surfaces"]
 
@@ -217,6 +221,20 @@ class _SlidingLaw:
                 J_b = self._estimates[b]._jacobian(Q[b]) if J is None else J[b]
                 failures[b] = refusal(J_b, Q[b], value, float(limits[b]), "Ĵ")
         return failures
+
+    def one_call(self, path, schedule):
+        """:func:`~.torque_kernels.sliding_torque` with this one row's constants bound, or None.
+
+        None for a redundant or damped inverse, a sign of one's own, or a path
+        or schedule without a row (``path``, ``schedule``: their
+        :func:`~cartesian_smc.numerics.batching.compiled_row`) or of another dimension.
+        """
+        if (path is None or schedule is None or self._custom or self._null is not None
+                or not path[1] == schedule[1] == self._m):
+            return None
+        constants = torque_constants(path, schedule, self._gains, self._minus_K_d, self._full,
+                                     *self._groups[0][3])
+        return functools.partial(sliding_torque, constants)
 
     def stages(self, plants):
         """The compiled RK4 stages of these rows on their true robots, or None.
@@ -378,6 +396,24 @@ class SlidingModeCartesian(Controller):
         self.n_state = 2 * m
         self.state_labels = [f"sigma[{i}]" for i in range(m)] + [f"S_x0[{i}]" for i in range(m)]
         self._law = self.batch([self])
+        self._one_call = self._law.one_call(compiled_row(trajectory), compiled_row(self.alpha))
+        n = estimate.n
+        self._parts = (n + 2 * m, slice(0, n), slice(n, None))  # out's size, u's and ż's
+
+    def torque(self, t, q, v, x, xdot, z):
+        """u (N·m, shape (n,)) and ż (shape (2m,)) at time t (s).
+
+        One compiled call (:meth:`_SlidingLaw.one_call`) where it applies,
+        else the batched law with one row; raises what the row failed with (a
+        singular Ĵ, say: a call the kernel refuses is made again by the law).
+        """
+        one_call = self._one_call
+        if one_call is not None:
+            size, u, zdot = self._parts
+            out = np.empty(size)
+            if one_call(t, q, v, x, xdot, z, out) == DONE:
+                return out[u], out[zdot]
+        return single(self._law, t, q, v, x, xdot, z)
 
     def initial_state(self, q, v, x, xdot) -> np.ndarray:
         """z(0) = (σ(0) = 0, S_x(t₀)), shape (2m,)."""

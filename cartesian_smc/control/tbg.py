@@ -26,7 +26,6 @@ from ..numerics.batching import ExactRepr
 from ..numerics.kernels.references import (
     CONSTANT_GAIN,
     TIME_BASE,
-    reference_at,
     reference_sample,
     time_base,
 )
@@ -123,7 +122,7 @@ class TimeBaseGenerator(ExactRepr):
         return time_base(self.row, float(t))
 
     def __call__(self, t: float) -> np.ndarray:
-        return reference_at(self.row, float(t))[0]
+        return reference_sample(self.row, np.array([t], dtype=float))[0, 0]
 
     def sample(self, times) -> np.ndarray:
         """α₂ at each of ``times`` (s, shape (N,)), shape (N, m): :meth:`__call__`'s values

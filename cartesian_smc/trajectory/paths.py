@@ -21,7 +21,6 @@ from ..numerics.kernels.references import (
     CIRCLE,
     FIGURE_EIGHT,
     SET_POINT,
-    reference_at,
     reference_sample,
 )
 from .profiles import minimum_jerk
@@ -74,7 +73,7 @@ class _CompiledPath(ExactRepr):
     compiled_call = True
 
     def __call__(self, t: float):
-        x_d, xdot_d, xddot_d = reference_at(self.row, float(t))
+        x_d, xdot_d, xddot_d = reference_sample(self.row, np.array([t], dtype=float))[:, 0]
         return x_d, xdot_d, xddot_d
 
     def sample(self, times):

@@ -4,8 +4,8 @@ Each formula is written once, in :func:`row_reference` (the circle, the
 figure-eight, the set point, the constant gain and the time base generator
 of eq. 32), and called by
 
-* :func:`reference_at` and :func:`reference_sample`, which are the
-  classes' ``__call__`` and ``sample``
+* :func:`reference_sample`, the classes' ``sample`` and, at one time, their
+  ``__call__`` (one kernel: one compilation at a first run)
   (:class:`~cartesian_smc.trajectory.paths.Circle`,
   :class:`~cartesian_smc.trajectory.paths.FigureEight`,
   :class:`~cartesian_smc.trajectory.paths.SetPoint`,
@@ -43,7 +43,7 @@ from .cache import njit
 
 __all__ = [
     "CIRCLE", "FIGURE_EIGHT", "SET_POINT", "CONSTANT_GAIN", "TIME_BASE", "rows_of",
-    "row_reference", "reference_at", "reference_sample", "time_base",
+    "row_reference", "reference_sample", "time_base",
 ]
 
 #: Kind of a reference row (p[0]): the circle x_d = c + r (cos φ e₁ + sin φ e₂).
@@ -118,19 +118,10 @@ def row_reference(p, t, out, o):
 
 
 @njit
-def reference_at(p, t):
-    """Reference ``p`` at time t (s): shape (3, m) for a path, (1, m) for a schedule."""
-    rows, m = rows_of(p), int(p[1])
-    out = np.empty(rows * m)
-    row_reference(p, t, out, 0)
-    return out.reshape((rows, m))
-
-
-@njit
 def reference_sample(p, times):
     """Reference ``p`` at each of ``times`` (s, shape (N,)): shape (3, N, m) or (1, N, m).
 
-    Each time's values are :func:`reference_at`'s (the same row function).
+    A path's parts are x_d (m), ẋ_d (m/s) and ẍ_d (m/s²), a schedule's α₂ (1/s).
     """
     rows, m, N = rows_of(p), int(p[1]), times.shape[0]
     out = np.empty((rows, N, m))

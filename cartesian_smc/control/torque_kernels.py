@@ -1,0 +1,114 @@
+"""Case 2's torque of one run in one compiled call: its references, eqs. (12)–(14) and (17).
+
+:func:`sliding_torque` evaluates at t the run's desired path x_d, ẋ_d and its
+gain α₂(t) by :func:`~cartesian_smc.numerics.kernels.references.row_reference`
+(the row function the built-in trajectories' and schedules' own calls run),
+Ĵ by the estimate's :func:`~cartesian_smc.numerics.kernels.tasks.row_task`,
+then the law by :mod:`.sliding_kernels`' row functions ``_row_law`` (eqs.
+12–14, the checked LU solve) and ``_row_damping`` (17), those of
+:func:`~.sliding_kernels.sliding_law` and of the RK4 stages: no formula of
+its own.  ``SlidingModeCartesian.torque`` calls it for a square Ĵ, built-in
+references and sgn or tanh (:meth:`~.sliding._SlidingLaw.one_call`); any
+other controller, and a call it refuses, take
+:func:`~.sliding_kernels.sliding_law`'s path, which raises the row's error.
+
+numba's dispatch is most of a call's cost (about 55 ns per array argument,
+and about 0.5 µs to box an array it returns, twice that for a tuple of two):
+the run's constants go as one float array bound once, its integers the
+int64 words of its head (:func:`torque_constants`), u and ż into one array
+the caller allocates.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..numerics.kernels.cache import njit
+from ..numerics.kernels.references import row_reference
+from ..numerics.kernels.tasks import row_task, scratch, unpack
+from .sliding_kernels import _lu_scratch, _row_damping, _row_law
+
+__all__ = ["torque_constants", "sliding_torque"]
+
+
+def torque_constants(path, schedule, gains, minus_K_d, full, ints, floats):
+    """:func:`sliding_torque`'s ``constants`` for one run: one float64 array.
+
+    Parameters
+    ----------
+    path, schedule : ndarray
+        The rows of x_d(t) and α₂(t)
+        (:func:`~cartesian_smc.numerics.batching.compiled_row`).
+    gains : ndarray, shape (1, m + 3)
+        γ_p (m/s²), κ (1/s), the sign's width and rcond_min, as
+        :func:`~.sliding_kernels.sliding_law`'s.
+    minus_K_d : ndarray, shape (1, n, n)
+        −K_d2 (N·m·s/rad).
+    full : bool
+        Whether K_d2 is a full matrix.
+    ints, floats : ndarray
+        The estimate's task arrays (:func:`~cartesian_smc.numerics.kernels.tasks.pack`).
+
+    Returns
+    -------
+    ndarray
+        A head of int64 words stored as float64 (their bits, read back by a
+        view): its length h, n, ``full``, where the schedule's row, the
+        gains, −K_d2 and ``floats`` start, then ``ints``; after it the path's
+        and the schedule's rows, the gains, −K_d2 (row-major) and ``floats``.
+        An argument fewer than an int64 array of its own (about 55 ns a call).
+    """
+    h = 7 + len(ints)
+    starts = h + np.cumsum([path.size, schedule.size, gains.size, minus_K_d.size])
+    head = np.concatenate(([h, minus_K_d.shape[-1], full], starts, ints)).astype(np.int64)
+    return np.concatenate(
+        (head.view(np.float64), path, schedule, gains.ravel(), minus_K_d.ravel(), floats)
+    )
+
+
+@njit
+def sliding_torque(constants, t, q, v, x, xdot, z, out):
+    """u and ż of Case 2's law for one run at time t, its references evaluated at t.
+
+    Parameters
+    ----------
+    constants : ndarray
+        :func:`torque_constants`'s.
+    t : float
+        Time (s).
+    q, v : ndarray, shape (nq,), (n,)
+        Joint positions (rad) and velocities (rad/s).
+    x, xdot : ndarray, shape (m,)
+        Measured task position (m, rad) and velocity.
+    z : ndarray, shape (2m,)
+        The controller's state (σ, S_x(t₀)).
+    out : ndarray, shape (n + 2m,)
+        Receives u (N·m, (17)) and then ż = (σ̇, 0) ((13)).
+
+    Returns
+    -------
+    float
+        The row's status: DONE, or SINGULAR or ORIENTATION
+        (:mod:`.sliding_kernels`; ``out`` then holds NaN in u).
+    """
+    integers = constants.view(np.int64)  # the head's words
+    h, n, full, m = integers[0], integers[1], integers[2] != 0, x.shape[0]
+    # where the schedule's row, the gains, −K_d2 and the task's floats start
+    schedule, gains, minus_K_d, task = integers[3], integers[4], integers[5], integers[6]
+    layout = unpack(integers[7:h], constants[task:], 1)
+    work = scratch(layout[4].shape[1], n)
+    LU, piv, u_lu, sign, x_hat = _lu_scratch(n, m)
+    s = 6 * m + n + m * n  # where the (status, value) go
+    row = np.empty(s + 2)  # x_d, ẋ_d, ẍ_d, α₂; S_e, Ẋ_r2; q̇_r; Ĵ; (status, value)
+    row_reference(constants[h:schedule], t, row, 0)  # x_d(t), ẋ_d(t), ẍ_d(t)
+    row_reference(constants[schedule:gains], t, row, 3 * m)  # α₂(t)
+    references = row[: 4 * m].reshape((4, m))
+    J = row[6 * m + n : s].reshape((m, n))
+    v_r = row[6 * m : 6 * m + n]
+    angle = row_task(0, q, layout, work, x_hat, J)  # Ĵ of the estimate
+    # (12)–(14): x_d is row 0 of the references, ẋ_d row 0 of the rows after it, α₂ row 3
+    _row_law(t, x, xdot, z, references, references[1:], 0, references, 3, constants,
+             gains, True, angle, layout[5], LU, piv, u_lu, sign, out[n:],
+             row[4 * m : 5 * m], row[5 * m : 6 * m], v_r, J, row, s)
+    _row_damping(constants, minus_K_d, full, v, v_r, out[:n])  # (17): u = −K_d2 Ŝ_r2
+    return row[s]
