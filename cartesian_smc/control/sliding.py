@@ -65,7 +65,7 @@ from .sliding_kernels import (
     undecided_jacobians,
 )
 from .tbg import ConstantGain, TimeBaseGenerator
-from .torque_kernels import sliding_torque, torque_constants
+from .torque_kernels import out_size, sliding_torque, torque_constants
 
 __all__ = ["ExactSign", "SmoothSign", "SlidingModeCartesian", "sliding_law", "surfaces"]
 
@@ -223,18 +223,22 @@ class _SlidingLaw:
         return failures
 
     def one_call(self, path, schedule):
-        """:func:`~.torque_kernels.sliding_torque` with this one row's constants bound, or None.
+        """What ``torque`` needs to call :func:`~.torque_kernels.sliding_torque` or None.
 
-        None for a redundant or damped inverse, a sign of one's own, or a path
-        or schedule without a row (``path``, ``schedule``: their
+        (the kernel, this row's constants, the length of ``out``, n, n + 2m):
+        a tuple unpacked at each call, cheaper than attributes or a bound
+        partial.  None for a redundant or damped inverse, a sign of one's own,
+        or a path or schedule without a row (``path``, ``schedule``: their
         :func:`~cartesian_smc.numerics.batching.compiled_row`) or of another dimension.
         """
         if (path is None or schedule is None or self._custom or self._null is not None
                 or not path[1] == schedule[1] == self._m):
             return None
+        ints, floats = self._groups[0][3]
         constants = torque_constants(path, schedule, self._gains, self._minus_K_d, self._full,
-                                     *self._groups[0][3])
-        return functools.partial(sliding_torque, constants)
+                                     ints, floats)
+        n, m = self._minus_K_d.shape[-1], self._m
+        return sliding_torque, constants, out_size(int(ints[4]), n, m), n, n + 2 * m
 
     def stages(self, plants):
         """The compiled RK4 stages of these rows on their true robots, or None.
@@ -397,8 +401,6 @@ class SlidingModeCartesian(Controller):
         self.state_labels = [f"sigma[{i}]" for i in range(m)] + [f"S_x0[{i}]" for i in range(m)]
         self._law = self.batch([self])
         self._one_call = self._law.one_call(compiled_row(trajectory), compiled_row(self.alpha))
-        n = estimate.n
-        self._parts = (n + 2 * m, slice(0, n), slice(n, None))  # out's size, u's and ż's
 
     def torque(self, t, q, v, x, xdot, z):
         """u (N·m, shape (n,)) and ż (shape (2m,)) at time t (s).
@@ -406,13 +408,15 @@ class SlidingModeCartesian(Controller):
         One compiled call (:meth:`_SlidingLaw.one_call`) where it applies,
         else the batched law with one row; raises what the row failed with (a
         singular Ĵ, say: a call the kernel refuses is made again by the law).
+        u and ż are views of a new array of their own (with the call's
+        scratch), never overwritten by a later call.
         """
         one_call = self._one_call
         if one_call is not None:
-            size, u, zdot = self._parts
+            kernel, constants, size, n, k = one_call
             out = np.empty(size)
-            if one_call(t, q, v, x, xdot, z, out) == DONE:
-                return out[u], out[zdot]
+            if not kernel(constants, t, q, v, x, xdot, z, out):  # DONE is 0.0
+                return out[:n], out[n:k]
         return single(self._law, t, q, v, x, xdot, z)
 
     def initial_state(self, q, v, x, xdot) -> np.ndarray:

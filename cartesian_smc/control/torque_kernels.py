@@ -16,7 +16,12 @@ numba's dispatch is most of a call's cost (about 55 ns per array argument,
 and about 0.5 µs to box an array it returns, twice that for a tuple of two):
 the run's constants go as one float array bound once, its integers the
 int64 words of its head (:func:`torque_constants`), u and ż into one array
-the caller allocates.
+the caller allocates, the call's scratch after them (:func:`out_size`).
+The kernel allocates nothing, so it is compiled without numba's reference
+counting (``_nrt=False``; the functions it calls are compiled so for it):
+each of its some forty array views would otherwise cost two atomic counts,
+and each array argument a memory-info block of its own (about 0.75 µs a
+call in all, measured).
 """
 
 from __future__ import annotations
@@ -25,10 +30,14 @@ import numpy as np
 
 from ..numerics.kernels.cache import njit
 from ..numerics.kernels.references import row_reference
-from ..numerics.kernels.tasks import row_task, scratch, unpack
-from .sliding_kernels import _lu_scratch, _row_damping, _row_law
+from ..numerics.kernels.tasks import row_task, unpack
+from .sliding_kernels import _row_damping, _row_law
 
-__all__ = ["torque_constants", "sliding_torque"]
+__all__ = ["torque_constants", "out_size", "sliding_torque"]
+
+#: :func:`~cartesian_smc.numerics.kernels.tasks.unpack` inlined (its views made in the kernel,
+#: not returned from a call: about 0.2 µs a call, measured).
+_unpack = njit(inline="always")(unpack.py_func)
 
 
 def torque_constants(path, schedule, gains, minus_K_d, full, ints, floats):
@@ -66,7 +75,55 @@ def torque_constants(path, schedule, gains, minus_K_d, full, ints, floats):
     )
 
 
-@njit
+def out_size(nj, n, m):
+    """The length of :func:`sliding_torque`'s ``out``: u, ż, then the call's scratch.
+
+    ``nj`` joints in the estimate's chain (the universe included), n joints,
+    a task of dimension m; :func:`_carve` lays the scratch out.
+    """
+    return n + 2 * m + 27 * nj + n * n + m * n + 22 * n + 7 * m + 89
+
+
+@njit(inline="always")
+def _carve(out, nj, n, m):
+    """The scratch of :func:`sliding_torque` in ``out`` after u and ż, zeroed: views, no allocation.
+
+    :func:`~cartesian_smc.numerics.kernels.tasks.scratch`'s arrays (the
+    chain's :func:`~cartesian_smc.numerics.kernels.kinematics.workspace`
+    first, the universe's rotation the identity), :func:`.sliding_kernels._lu_scratch`'s
+    (the pivots an int64 view) and the row of the references, the law's
+    vectors, Ĵ and (status, value).  Sized by :func:`out_size`.
+    """
+    e = n + 2 * m
+    work = out[e:]
+    work[:] = 0.0  # as np.zeros gives them (J6 must hold zeros off the frame's support)
+    oR = work[: 9 * nj].reshape((nj, 3, 3))
+    for i in range(3):  # the universe: identity placement, at rest
+        oR[0, i, i] = 1.0
+    per_joint = work[9 * nj : 27 * nj].reshape((6, nj, 3))
+    e = 27 * nj
+    rotations = work[e : e + 27].reshape((3, 3, 3))
+    matrices = work[e + 27 : e + 63].reshape((4, 3, 3))  # R, R_e, Jlog₃, Hlog₃
+    vectors = work[e + 63 : e + 87]  # p, W, A (6 each), φ, ω_b, rate
+    e += 87
+    J6 = work[e : e + 12 * n].reshape((2, 6, n))
+    J_b = work[e + 12 * n : e + 18 * n].reshape((2, 3, n))
+    e += 18 * n
+    task = (
+        (oR, per_joint, rotations[:2], rotations[2]), vectors[:3], matrices[0], J6[0], J6[1],
+        vectors[3:9], vectors[9:15], matrices[1], vectors[15:18], matrices[2], matrices[3],
+        vectors[18:21], vectors[21:24], J_b[0], J_b[1],
+    )
+    LU = work[e : e + n * n].reshape((n, n))
+    e += n * n
+    piv = work[e : e + n].view(np.int64)
+    lu = work[e + n : e + 3 * n + m]  # the LU's two vectors and x̂
+    e += 3 * n + m
+    row = work[e : e + 6 * m + n + m * n + 2]
+    return task, LU, piv, lu[:n], lu[n : 2 * n], lu[2 * n :], row
+
+
+@njit(_nrt=False)
 def sliding_torque(constants, t, q, v, x, xdot, z, out):
     """u and ż of Case 2's law for one run at time t, its references evaluated at t.
 
@@ -82,8 +139,10 @@ def sliding_torque(constants, t, q, v, x, xdot, z, out):
         Measured task position (m, rad) and velocity.
     z : ndarray, shape (2m,)
         The controller's state (σ, S_x(t₀)).
-    out : ndarray, shape (n + 2m,)
-        Receives u (N·m, (17)) and then ż = (σ̇, 0) ((13)).
+    out : ndarray, shape (:func:`out_size`,)
+        Receives u (N·m, (17)) and then ż = (σ̇, 0) ((13)); after them the
+        call's scratch (:func:`_carve`): a new array per call is the whole
+        call's memory, so that calls from several threads share none.
 
     Returns
     -------
@@ -95,11 +154,10 @@ def sliding_torque(constants, t, q, v, x, xdot, z, out):
     h, n, full, m = integers[0], integers[1], integers[2] != 0, x.shape[0]
     # where the schedule's row, the gains, −K_d2 and the task's floats start
     schedule, gains, minus_K_d, task = integers[3], integers[4], integers[5], integers[6]
-    layout = unpack(integers[7:h], constants[task:], 1)
-    work = scratch(layout[4].shape[1], n)
-    LU, piv, u_lu, sign, x_hat = _lu_scratch(n, m)
+    layout = _unpack(integers[7:h], constants[task:], 1)
+    work, LU, piv, u_lu, sign, x_hat, row = _carve(out, layout[4].shape[1], n, m)
     s = 6 * m + n + m * n  # where the (status, value) go
-    row = np.empty(s + 2)  # x_d, ẋ_d, ẍ_d, α₂; S_e, Ẋ_r2; q̇_r; Ĵ; (status, value)
+    # row: x_d, ẋ_d, ẍ_d, α₂; S_e, Ẋ_r2; q̇_r; Ĵ; (status, value)
     row_reference(constants[h:schedule], t, row, 0)  # x_d(t), ẋ_d(t), ẍ_d(t)
     row_reference(constants[schedule:gains], t, row, 3 * m)  # α₂(t)
     references = row[: 4 * m].reshape((4, m))
@@ -108,7 +166,7 @@ def sliding_torque(constants, t, q, v, x, xdot, z, out):
     angle = row_task(0, q, layout, work, x_hat, J)  # Ĵ of the estimate
     # (12)–(14): x_d is row 0 of the references, ẋ_d row 0 of the rows after it, α₂ row 3
     _row_law(t, x, xdot, z, references, references[1:], 0, references, 3, constants,
-             gains, True, angle, layout[5], LU, piv, u_lu, sign, out[n:],
+             gains, True, angle, layout[5], LU, piv, u_lu, sign, out[n : n + 2 * m],
              row[4 * m : 5 * m], row[5 * m : 6 * m], v_r, J, row, s)
     _row_damping(constants, minus_K_d, full, v, v_r, out[:n])  # (17): u = −K_d2 Ŝ_r2
     return row[s]
