@@ -1,6 +1,9 @@
 """Case 2's compiled law against eqs. (12), (13), (17) in NumPy on Pinocchio's Ĵ, every robot;
 its one-call torque against the general path."""
 
+import sys
+import threading
+
 import numpy as np
 import pytest
 
@@ -207,3 +210,35 @@ def test_one_call_torque_applies_only_where_its_row_is_the_call():
     assert compiled_row(_Shifted()) is None and compiled_row(Circle()) is not None
     assert SlidingModeCartesian(redundant, SetPoint(np.zeros(6)), 40.0, 30.0, 0.02,
                                 20.0)._one_call is None
+
+
+def test_one_call_torque_from_two_threads_gives_each_its_own_result():
+    """Each call's scratch is its own array (``out``): two threads calling one controller
+    at different states get what a call alone gives, and kept results are not overwritten
+    (the interpreter switching threads every microsecond)."""
+    built_in, _ = _pair("paper", Circle(), TimeBaseGenerator(0.4, 2.2, 2))
+    states = list(_states("paper", count=2))
+    expected = [[a.copy() for a in built_in.torque(*state)] for state in states]
+    kept = built_in.torque(*states[0])
+    failures = []
+
+    def calls(state, want):
+        for _ in range(3000):
+            got = built_in.torque(*state)
+            if not all(np.array_equal(g, w) for g, w in zip(got, want, strict=True)):
+                failures.append(got)
+
+    threads = [threading.Thread(target=calls, args=pair)
+               for pair in zip(states, expected, strict=True)]
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(1e-6)
+    try:
+        for thread in threads:
+            thread.start()
+        for thread in threads:
+            thread.join()
+    finally:
+        sys.setswitchinterval(interval)
+    assert not failures
+    for got, want in zip(kept, expected[0], strict=True):
+        np.testing.assert_array_equal(got, want)

@@ -27,6 +27,9 @@ call in all, measured).
 from __future__ import annotations
 
 import numpy as np
+from numba.core import cgutils, types
+from numba.extending import intrinsic
+from numba.np.arrayobj import make_array, populate_array
 
 from ..numerics.kernels.cache import njit
 from ..numerics.kernels.references import row_reference
@@ -38,6 +41,35 @@ __all__ = ["torque_constants", "out_size", "sliding_torque"]
 #: :func:`~cartesian_smc.numerics.kernels.tasks.unpack` inlined (its views made in the kernel,
 #: not returned from a call: about 0.2 µs a call, measured).
 _unpack = njit(inline="always")(unpack.py_func)
+
+
+@intrinsic
+def _view(typingctx, flat, start, shape):
+    """flat[start : start + prod(shape)] as a C-contiguous array of ``shape``: a view.
+
+    What ``flat[start:stop].reshape(shape)`` gives, without its checks and
+    its call into numba's C helper (about 15 ns a reshape, measured): the
+    caller keeps within ``flat`` (:func:`_carve`'s offsets, :func:`out_size`).
+    """
+    ndim = len(shape)
+    view = types.Array(flat.dtype, ndim, "C")
+
+    def codegen(context, builder, signature, arguments):
+        source = make_array(signature.args[0])(context, builder, arguments[0])
+        result = make_array(view)(context, builder)
+        dims = cgutils.unpack_tuple(builder, arguments[2], ndim)
+        strides, stride = [], source.itemsize
+        for d in reversed(dims):  # row-major
+            strides.insert(0, stride)
+            stride = builder.mul(stride, d)
+        populate_array(result, data=cgutils.gep_inbounds(builder, source.data, arguments[1]),
+                       shape=dims, strides=strides, itemsize=source.itemsize,
+                       meminfo=source.meminfo, parent=source.parent)
+        if context.enable_nrt:  # a new reference to flat's memory
+            context.nrt.incref(builder, signature.args[0], arguments[0])
+        return result._getvalue()
+
+    return view(flat, types.intp, shape), codegen
 
 
 def torque_constants(path, schedule, gains, minus_K_d, full, ints, floats):
@@ -97,24 +129,24 @@ def _carve(out, nj, n, m):
     e = n + 2 * m
     work = out[e:]
     work[:] = 0.0  # as np.zeros gives them (J6 must hold zeros off the frame's support)
-    oR = work[: 9 * nj].reshape((nj, 3, 3))
+    oR = _view(work, 0, (nj, 3, 3))
     for i in range(3):  # the universe: identity placement, at rest
         oR[0, i, i] = 1.0
-    per_joint = work[9 * nj : 27 * nj].reshape((6, nj, 3))
+    per_joint = _view(work, 9 * nj, (6, nj, 3))
     e = 27 * nj
-    rotations = work[e : e + 27].reshape((3, 3, 3))
-    matrices = work[e + 27 : e + 63].reshape((4, 3, 3))  # R, R_e, Jlog₃, Hlog₃
+    rotations = _view(work, e, (3, 3, 3))
+    matrices = _view(work, e + 27, (4, 3, 3))  # R, R_e, Jlog₃, Hlog₃
     vectors = work[e + 63 : e + 87]  # p, W, A (6 each), φ, ω_b, rate
     e += 87
-    J6 = work[e : e + 12 * n].reshape((2, 6, n))
-    J_b = work[e + 12 * n : e + 18 * n].reshape((2, 3, n))
+    J6 = _view(work, e, (2, 6, n))
+    J_b = _view(work, e + 12 * n, (2, 3, n))
     e += 18 * n
     task = (
         (oR, per_joint, rotations[:2], rotations[2]), vectors[:3], matrices[0], J6[0], J6[1],
         vectors[3:9], vectors[9:15], matrices[1], vectors[15:18], matrices[2], matrices[3],
         vectors[18:21], vectors[21:24], J_b[0], J_b[1],
     )
-    LU = work[e : e + n * n].reshape((n, n))
+    LU = _view(work, e, (n, n))
     e += n * n
     piv = work[e : e + n].view(np.int64)
     lu = work[e + n : e + 3 * n + m]  # the LU's two vectors and x̂
@@ -160,8 +192,8 @@ def sliding_torque(constants, t, q, v, x, xdot, z, out):
     # row: x_d, ẋ_d, ẍ_d, α₂; S_e, Ẋ_r2; q̇_r; Ĵ; (status, value)
     row_reference(constants[h:schedule], t, row, 0)  # x_d(t), ẋ_d(t), ẍ_d(t)
     row_reference(constants[schedule:gains], t, row, 3 * m)  # α₂(t)
-    references = row[: 4 * m].reshape((4, m))
-    J = row[6 * m + n : s].reshape((m, n))
+    references = _view(row, 0, (4, m))
+    J = _view(row, 6 * m + n, (m, n))
     v_r = row[6 * m : 6 * m + n]
     angle = row_task(0, q, layout, work, x_hat, J)  # Ĵ of the estimate
     # (12)–(14): x_d is row 0 of the references, ẋ_d row 0 of the rows after it, α₂ row 3
