@@ -242,3 +242,13 @@ def test_one_call_torque_from_two_threads_gives_each_its_own_result():
     assert not failures
     for got, want in zip(kept, expected[0], strict=True):
         np.testing.assert_array_equal(got, want)
+
+
+def test_one_call_torque_refuses_an_out_of_another_length():
+    """The kernel's scratch views are unchecked: ``out`` must be exactly ``out_size`` long."""
+    built_in, _ = _pair("paper", Circle(), 30.0)
+    kernel, constants, size = built_in._one_call[:3]
+    state = next(_states("paper"))
+    for length in (size - 1, size + 1):
+        with pytest.raises(ValueError, match="out_size"):
+            kernel(constants, *state, np.empty(length))

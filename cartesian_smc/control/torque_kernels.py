@@ -126,12 +126,9 @@ def _carve(out, nj, n, m):
     (the pivots an int64 view) and the row of the references, the law's
     vectors, Ĵ and (status, value).  Sized by :func:`out_size`.
     """
-    e = n + 2 * m
-    work = out[e:]
+    work = out[n + 2 * m :]
     work[:] = 0.0  # as np.zeros gives them (J6 must hold zeros off the frame's support)
     oR = _view(work, 0, (nj, 3, 3))
-    for i in range(3):  # the universe: identity placement, at rest
-        oR[0, i, i] = 1.0
     per_joint = _view(work, 9 * nj, (6, nj, 3))
     e = 27 * nj
     rotations = _view(work, e, (3, 3, 3))
@@ -151,7 +148,12 @@ def _carve(out, nj, n, m):
     piv = work[e : e + n].view(np.int64)
     lu = work[e + n : e + 3 * n + m]  # the LU's two vectors and x̂
     e += 3 * n + m
-    row = work[e : e + 6 * m + n + m * n + 2]
+    size = 6 * m + n + m * n + 2
+    if work.shape[0] != e + size:  # the views above are made unchecked
+        raise ValueError("out's length is not out_size(nj, n, m)")
+    row = work[e : e + size]
+    for i in range(3):  # the universe: identity placement, at rest
+        oR[0, i, i] = 1.0
     return task, LU, piv, lu[:n], lu[n : 2 * n], lu[2 * n :], row
 
 
