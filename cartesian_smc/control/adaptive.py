@@ -19,90 +19,41 @@ derivative; Theorem 1 does not cover it.
 
 from __future__ import annotations
 
-import functools
-
 import numpy as np
 
 from ..model.dynamics import reference_regressors
 from ..model.tasks import TaskRows
-from ..numerics.batching import Latest, sample, shared, stack
-from ..numerics.kernels.stages import carve, stage_constants
-from .adaptive_kernels import (
-    adaptive_references,
-    adaptive_stage,
-    adaptive_stage_torques,
-    adaptive_torques,
-)
+from ..numerics.batching import Latest, shared, stack
+from .adaptive_kernels import adaptive_stage_torques, adaptive_torques
 from .base import Controller
 from .gain_space import Gain
 from .gains import diagonal_gain
 from .nullspace import NullSpaceRows, redundancy_for, reference_acceleration, reference_velocity
-from .stage_rows import reference_table, row_failures
+from .velocity_reference import SquareReference, SquareStages
 
 __all__ = ["AdaptiveCartesian"]
 
 
-class _AdaptiveLaw:
-    """Eqs. (4), (7)–(10) for B controllers at once (rows may differ in gains and Θ̂(0))."""
+class _AdaptiveLaw(SquareStages):
+    """Eqs. (4), (7)–(10) for B controllers at once (rows may differ in gains and Θ̂(0));
+    a square J's rows also by compiled stages."""
+
+    _stage_torques = staticmethod(adaptive_stage_torques)  # (9)-(10) of a stage
 
     def __init__(self, controllers):
         models = [c.model for c in controllers]
-        self._trajectory = shared([c.trajectory for c in controllers])
-        self._reference = Latest(self._trajectory)
+        trajectory = shared([c.trajectory for c in controllers])
+        self._reference = Latest(trajectory)
         self._alpha = stack(controllers, "alpha")
         self._rcond_min = stack(models, "rcond_min")
         self._models = models
-        self._m, self._n = models[0].m, models[0].n
         self._tasks = TaskRows([m.task for m in models])
         self._null = NullSpaceRows.of(controllers, models)
-        #: per row (α₁, rcond_min) (B, m + 1) and (−K_d1, −Γ) (B, n + p): the kernels' gains
-        self._gains = np.array([[*c.alpha, c.model.rcond_min] for c in controllers])
-        self._damping = np.array([[*-c.K_d, *c._minus_Gamma] for c in controllers])
-
-    def references(self, times):
-        """(x_d, ẋ_d, ẍ_d) at each of ``times`` (s, shape (N,)): the table of :meth:`stages`.
-
-        Returns
-        -------
-        ndarray, shape (N, 3, R, m)
-            Per time x_d (m), ẋ_d (m/s) and ẍ_d (m/s²), each (R, m): R = 1 when
-            the rows share the trajectory, else B.
-        """
-        return reference_table(self._m, len(times), *sample(self._trajectory, times))
-
-    def _square(self, t, Q, V, X, Xdot):
-        """(q̇_r, q̈_r, S_r1, failures) of a square J, (B, n) each: the compiled reference."""
-        m = self._m
-        x_d, xdot_d, xddot_d = (np.reshape(a, (-1, m)) for a in self._reference(t))
-        Q, V = np.ascontiguousarray(Q), np.ascontiguousarray(V)
-        B, n = Q.shape
-        sizes = (n, n, n, m * n, 2)
-        if len(self._tasks.groups) == 1:
-            out = adaptive_references(Q, V, X, Xdot, x_d, xdot_d, xddot_d, self._gains,
-                                      *self._tasks.groups[0][1])
-        else:  # one call per task group, each block of its buffer into its rows of the batch's
-            out = np.empty(B * sum(sizes))
-            for rows, arguments in self._tasks.groups:
-                def pick(a, rows=rows):
-                    return a if len(a) == 1 else np.ascontiguousarray(a[rows])
-
-                part = adaptive_references(pick(Q), pick(V), pick(X), pick(Xdot), pick(x_d),
-                                           pick(xdot_d), pick(xddot_d), self._gains[rows],
-                                           *arguments)
-                start, k = 0, len(rows)
-                for size in sizes:
-                    block = out[start * B : (start + size) * B].reshape(B, size)
-                    block[rows] = part[start * k : (start + size) * k].reshape(k, size)
-                    start += size
-        e = np.cumsum(sizes) * B
-        V_r, A_r, S_r = (out[a:b].reshape(B, n) for a, b in ((0, e[0]), (e[0], e[1]),
-                                                              (e[1], e[2])))
-        info = out[e[3]:].reshape(B, 2)
-        failures = {}
-        if info[:, 0].any():
-            J = out[e[2]:e[3]].reshape(B, m, n)
-            failures = row_failures(self._models, self._rcond_min, "J", Q, J, info)
-        return V_r, A_r, S_r, failures
+        #: (7), its derivative and (4) of a square J, compiled (α₁ its rate)
+        self._square = SquareReference(models, trajectory, [c.alpha for c in controllers], "J")
+        #: per row (−K_d1, −Γ) (B, n + p): the torque kernels' gains
+        self._constants = np.array([[*-c.K_d, *c._minus_Gamma] for c in controllers])
+        self._state_size = models[0].n_parameters  # Θ̂
 
     def _redundant(self, t, Q, V, X, Xdot):
         """(q̇_r, q̈_r, S_r1, failures) by (N3)–(N4), or the damped inverse (:mod:`.nullspace`)."""
@@ -119,7 +70,7 @@ class _AdaptiveLaw:
     def _rows(self, t, Q, V, X, Xdot):
         """(q̇_r, q̈_r, S_r1, failures) of a batch, (B, n) each."""
         method = self._square if self._null is None else self._redundant
-        return method(t, Q, V, X, Xdot)
+        return method(t, Q, V, X, Xdot)  # the compiled (7), (4) of a square J, or (N3)-(N4)
 
     def reference(self, t, Q, V, X, Xdot):
         """(q̇_r, q̈_r, failures): the nominal reference of eq. (7) and its derivative."""
@@ -136,73 +87,10 @@ class _AdaptiveLaw:
         v_r, a_r, S_r, failures = self._rows(t, Q, V, X, Xdot)
         Y_r = reference_regressors(self._models, Q, V, v_r, a_r)
         out = adaptive_torques(Y_r, np.ascontiguousarray(Z), np.ascontiguousarray(S_r),
-                               self._damping)  # (9), (10)
+                               self._constants)  # (9), (10)
         B, n = V.shape
         U, Zdot = out[: B * n].reshape(B, n), out[B * n :].reshape(B, -1)
         return (U[0], Zdot[0], failures) if one else (U, Zdot, failures)
-
-    def stages(self, plants):
-        """The compiled RK4 stages of these rows on their true robots, or None.
-
-        None (the rows then take the Python loop of
-        :func:`~cartesian_smc.sim.steppers.loop`) for a redundant arm or a
-        damped inverse ((N3)–(N4) are NumPy's here), joints with two
-        coordinates (nq ≠ nv), or models or plants whose tasks are not of one
-        kind and chain structure.
-
-        Parameters
-        ----------
-        plants : list of Robot
-            The true robots, one per row.
-
-        Returns
-        -------
-        callable or None
-            ``stages(stage, t, h, S, work, table, index) -> failed``: per stage
-            :func:`~.adaptive_kernels.adaptive_stage` at the references of row
-            ``index`` of ``table`` (a table of :meth:`references`), Pinocchio's
-            Y_r of every row, then :func:`~.adaptive_kernels.adaptive_stage_torques`;
-            with ``stages.references`` that method and ``stages.failures(Q, info)``
-            the ``{row: exception}`` of the rows it refused.
-        """
-        plant_tasks = TaskRows([p.task for p in plants])
-        if (self._null is not None or plants[0].nq != plants[0].n
-                or len(self._tasks.groups) != 1 or len(plant_tasks.groups) != 1):
-            return None
-        return _adaptive_stages(self, plant_tasks, plant_tasks.same_structure(self._tasks))
-
-
-def _adaptive_stages(law, plant_tasks, shared_scratch):
-    """The stages of :meth:`_AdaptiveLaw.stages`: two kernels, Pinocchio's regressors between.
-
-    The kernels with the batch's constants bound (``functools.partial``);
-    q̇_r, q̈_r, S_r1 and the stage's Θ̂ in one buffer of the batch's
-    (:func:`~.adaptive_kernels.adaptive_stage`'s ``rows``).
-    """
-    B, n = law._gains.shape[0], law._n
-    p = law._damping.shape[1] - n
-    constants = stage_constants(n, law._gains, law._damping, *plant_tasks.groups[0][1],
-                                *law._tasks.groups[0][1])
-    rows = np.empty(B * (3 * n + p))
-    V_r, A_r = rows[: B * n].reshape(B, n), rows[B * n : 2 * B * n].reshape(B, n)
-    kernel = functools.partial(adaptive_stage, *constants, shared_scratch)
-    torques = functools.partial(adaptive_stage_torques, *constants)
-    models, views = law._models, [None, None]  # the buffer's (Q, V), carved at its first stage
-
-    def stages(stage, t, h, S, work, table, index):
-        failed = kernel(stage, t, h, S, work, rows, table, index)
-        if views[0] is not work:
-            views[:] = work, carve(work, B, S.shape[1], n)[1:3]
-        Q, V = views[1]
-        torques(stage, reference_regressors(models, Q, V, V_r, A_r), work, rows)  # (9), (10)
-        return failed
-
-    def failures(Q, info):
-        """``{row: exception}`` of the rows the last stage refused, at its Q."""
-        return row_failures(models, law._rcond_min, "J", Q, None, info)
-
-    stages.failures, stages.references = failures, law.references
-    return stages
 
 
 class AdaptiveCartesian(Controller):

@@ -15,7 +15,10 @@ joint (β = 1: the model term may be wrong by 100%); η > 0 (N·m) the margin.
 Inside the boundary layer |s| < Φ the switching is replaced by its linear
 interpolation, trading a tracking band for a continuous torque.  It knows
 the estimated robot only (Ĥ, Ĉ, ĝ, Ĵ, J̇̂).  No state.  A redundant arm (m < n)
-takes (N3)–(N4) of :mod:`.nullspace` for (B1).
+takes (N3)–(N4) of :mod:`.nullspace` for (B1).  A square one's (B1)–(B2) are
+compiled (:class:`~.velocity_reference.SquareReference`, Case 1's reference
+with λ for α₁), (B3)–(B4) too (:mod:`.boundary_layer_kernels`), for the
+controller's ``torque``, the Python loop and the compiled RK4 stages alike.
 """
 
 from __future__ import annotations
@@ -23,29 +26,35 @@ from __future__ import annotations
 import numpy as np
 
 from ..model.dynamics import reference_regressors
-from ..numerics.batching import stack
+from ..numerics.batching import shared, stack
 from .base import Controller, EstimateRows
+from .boundary_layer_kernels import boundary_stage_torques, boundary_torques
 from .gain_space import Gain
 from .gains import diagonal_gain, positive_scalar
 from .nullspace import NullSpaceRows, redundancy_for, reference_acceleration, reference_velocity
+from .velocity_reference import SquareReference, SquareStages
 
 __all__ = ["BoundaryLayerSMC"]
 
 
-class _BoundaryLayerLaw:
-    """(B1)–(B4) for B controllers at once."""
+class _BoundaryLayerLaw(SquareStages):
+    """(B1)–(B4) for B controllers at once; a square Ĵ's rows also by compiled stages."""
+
+    _stage_torques = staticmethod(boundary_stage_torques)  # (B3)-(B4) of a stage
 
     def __init__(self, controllers):
-        self._rows = EstimateRows(controllers)
-        self._null = NullSpaceRows.of(controllers, self._rows.robots)
-        self._lam, self._K_D = stack(controllers, "lam"), stack(controllers, "K_D")
-        self._theta = stack(controllers, "_theta")
-        beta, eta, phi = (stack(controllers, k) for k in ("beta", "eta", "phi"))
-        self._beta, self._eta, self._phi = (
-            (c if len(controllers) == 1 else c[:, None]) for c in (beta, eta, phi)
-        )
+        self._rows = rows = EstimateRows(controllers)
+        self._null = NullSpaceRows.of(controllers, rows.robots)
+        self._lam = stack(controllers, "lam")
+        #: (B1)-(B2) of a square Ĵ, compiled
+        self._square = SquareReference(rows.robots, shared([c.trajectory for c in controllers]),
+                                       [c.lam for c in controllers], "Ĵ")
+        #: per row (K_D, Θ̂, β, η, Φ) (B, n + p + 3): the torque kernels' constants
+        self._constants = np.array([[*c.K_D, *c._theta, c.beta, c.eta, c.phi]
+                                    for c in controllers])
 
-    def __call__(self, t, Q, V, X, Xdot, Z):
+    def _redundant(self, t, Q, V, X, Xdot):
+        """(q̇_r, q̈_r, s, failures) by (N3)–(N4), or the damped inverse (:mod:`.nullspace`)."""
         rows = self._rows
         x_d, xdot_d, xddot_d = rows.reference(t)
         J_hat, J_hat_dot, failed = rows.kinematics(Q, V)
@@ -53,11 +62,17 @@ class _BoundaryLayerLaw:
         v_r, factors = reference_velocity(self._null, J_hat, Q, rows.rcond_min, "Ĵ", failed, X_r)
         b = xddot_d - self._lam * (Xdot - xdot_d) - np.matvec(J_hat_dot, v_r)
         a_r = reference_acceleration(self._null, factors, b, V)  # (B1)
-        s = V - v_r  # (B2)
-        model = np.matvec(reference_regressors(rows.robots, Q, V, v_r, a_r), self._theta)
-        k = self._eta + self._beta * np.abs(model)  # (B4)
-        U = model - self._K_D * s - k * np.minimum(np.maximum(s / self._phi, -1.0), 1.0)  # (B3)
-        return U, rows.no_state(), factors.failures
+        return v_r, a_r, V - v_r, factors.failures  # (B2)
+
+    def __call__(self, t, Q, V, X, Xdot, Z):
+        one = Q.ndim == 1
+        if one:  # a single run: a batch of one
+            Q, V, X, Xdot = Q[None], V[None], X[None], Xdot[None]
+        method = self._square if self._null is None else self._redundant
+        v_r, a_r, s, failures = method(t, Q, V, X, Xdot)  # (B1), (B2)
+        Y_r = reference_regressors(self._rows.robots, Q, V, v_r, a_r)
+        U = boundary_torques(Y_r, np.ascontiguousarray(s), self._constants)  # (B3), (B4)
+        return (U[0] if one else U), self._rows.no_state(), failures
 
 
 class BoundaryLayerSMC(Controller):

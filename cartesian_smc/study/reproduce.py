@@ -69,6 +69,8 @@ __all__ = ["reproduce", "run_many"]
 #: Priorities of the pool's lanes (:class:`~cartesian_smc.io.lanes.Lanes`; lower: sooner):
 #: the benchmark's chain of rounds, the drawings, the other runs.
 BENCHMARK, DRAWINGS, RUNS_LANE = 0, 1, 2
+#: The baselines whose laws have compiled stages (their ``stages`` method), warmed in :func:`_pool`.
+COMPILED_BASELINES = ("smc_bl",)
 
 
 @contextmanager
@@ -81,7 +83,9 @@ def _pool(workers: int):
     so that the workers, forked from this process, do neither once each (the
     first time after installing numba compiles them here).  The law's batched
     kernel (``sliding_law``, the Python loop's) is not among them: the report's
-    runs of Case 2 and the TBG, saturated ones included, take the compiled stages.
+    runs of Case 2 and the TBG, saturated ones included, take the compiled stages;
+    a saturated run of 10 ms of each baseline of :data:`COMPILED_BASELINES` loads
+    theirs (the benchmark's runs are saturated: they take their stages).
     The workers are forked here, by a first task, before the benchmark's
     thread starts (a pool forks all of them at its first task): a process forked
     while another thread holds an import's lock inherits the lock held, and its
@@ -95,6 +99,8 @@ def _pool(workers: int):
 
     ((result, plant),) = run_batch([Scenario("case2", dt=1e-3, duration=0.1)],
                                    with_plants=True)
+    run_batch([Scenario(c, dt=1e-3, duration=0.01).replace(saturate=True)  # the benchmark's
+               for c in COMPILED_BASELINES])  # baselines: their stages, clipped
     outcome_columns("case2", result, plant)
     build(Scenario("case2"))[1].sliding_error(result)  # the controller's S_e
     if workers <= 1:
