@@ -10,22 +10,37 @@ for t + h).  Redundant arms and damped inverses keep the Python loop.
 """
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 from cartesian_smc.control.boundary_layer import _BoundaryLayerLaw
-from cartesian_smc.errors import SimulationError, SingularJacobianError
+from cartesian_smc.control.joint_pd import _JointLaw
+from cartesian_smc.control.transpose_pd import _TransposeLaw
+from cartesian_smc.errors import (
+    OrientationSingularityError,
+    SimulationError,
+    SingularJacobianError,
+)
 from cartesian_smc.io.result import Result
 from cartesian_smc.sim.rollouts import Run, simulate_batch
 from cartesian_smc.sim.steppers import ideal, law_of
 from cartesian_smc.study import Scenario, build, run, run_batch
 
 #: The baselines with compiled stages, and their batched laws.
-LAWS = {"smc_bl": _BoundaryLayerLaw}
+LAWS = {"smc_bl": _BoundaryLayerLaw, "jt_pd": _TransposeLaw, "joint_pd": _JointLaw}
+
+#: The laws that invert Ĵ (a singular Ĵ stops their rows; a damped inverse is NumPy's).
+INVERTING = ["smc_bl", "joint_pd"]
 
 #: Largest difference accepted between the staged and the Python loop's runs, relative to
 #: each field's largest magnitude (at least 1).  Measured over these 0.5 s runs: smc_bl
-#: 7.7e-16 on the paper's arm (u), 4.1e-15 on ur5 (u at 95 % error), 1.7e-15 saturated (u).
+#: 7.7e-16 on the paper's arm (u), 4.1e-15 on ur5 (u at 95 % error), 1.7e-15 saturated (u);
+#: jt_pd 1.2e-15, 8.2e-15 (u of ur5's exact model), 6.8e-16; joint_pd 1.6e-16, 5.9e-16,
+#: 2.8e-16 (ẋ, ẋ, u).
 AGREEMENT = 1e-13
+#: The same for the rows beside the one the plant's rotation stops: ur5 at its 95 % wrong
+#: estimate from home, u peaking at 7.7e3 N·m; measured 4.6e-13 (smc_bl's u).
+ROTATION_AGREEMENT = 1e-11
 
 
 @pytest.fixture
@@ -100,7 +115,7 @@ def test_a_staged_step_is_the_python_step_for_a_batch_with_its_own_errors(contro
         np.testing.assert_allclose(a, b, rtol=0, atol=1e-11)
 
 
-@pytest.mark.parametrize("controller", list(LAWS))
+@pytest.mark.parametrize("controller", ["smc_bl"])  # the joint PD's Ĵ is at q_d: below
 def test_a_singular_row_stops_at_t0_in_the_staged_loop_as_in_the_python_loop(controller,
                                                                                python_loop):
     """q2 = 0 stretches the paper's arm: Ĵ is singular at the first stage, alone in its batch."""
@@ -123,6 +138,70 @@ def test_a_singular_row_stops_at_t0_in_the_staged_loop_as_in_the_python_loop(con
     python = simulate_batch(runs, dt=1e-3, steps=50)
     assert str(python[1]) == str(stopped)
     _agree(python[0], outcomes[0])
+
+
+def test_the_joint_pds_singular_row_is_the_python_loops(python_loop):
+    """A step of two rows of the paper's arm, one of them at a singular q_d (q_d2 = 0): the
+    same error as the Python loop's, the other row's state to rounding."""
+    plant, law, _ = build(Scenario("joint_pd"))
+    S = np.array([[0.3, 1.2, 0.0, 0.0, 0.3, 0.0], [0.2, 1.3, 0.0, 0.0, 0.21, 1.29]])
+    outcomes = []
+    for python in (False, True):
+        if python:
+            python_loop()
+        failed = {}
+        S_next, _ = ideal(1e-3)([plant] * 2, [law] * 2, failed)[0](0, 0.0, S)
+        outcomes.append((failed, S_next))
+    (staged, S_staged), (loop, S_loop) = outcomes
+    assert list(staged) == list(loop) == [0]
+    assert isinstance(staged[0], SingularJacobianError) and "Ĵ" in str(staged[0])
+    assert str(staged[0]) == str(loop[0])
+    np.testing.assert_allclose(S_staged[1], S_loop[1], rtol=0, atol=1e-13)
+
+
+def test_the_joint_pds_unreached_rows_are_the_python_loops(python_loop):
+    """Estimates that cannot reach x_d(0) (q_d(0) NaN) fail at the first stage with the
+    inverse kinematics' reason, staged as in the Python loop (test_baselines' runs)."""
+    from cartesian_smc.study.compare import compare_points
+    from cartesian_smc.study.sweep import run_points
+
+    points = compare_points(controllers=("joint_pd",), errors=(0.95,), gravities=("normal",),
+                            seeds=3, base={"duration": 0.05})
+    staged = run_points(points)
+    python_loop()
+    loop = run_points(points)
+    assert [r["status"] for r in staged] == ["unreachable", "complete", "unreachable"]
+    assert [r["reason"] for r in staged] == [r["reason"] for r in loop]
+
+
+@pytest.mark.parametrize("controller", list(LAWS))
+def test_a_plant_beyond_the_largest_rotation_stops_as_in_the_python_loop(controller,
+                                                                        python_loop):
+    """ur5's wrist starts 2.92 rad from its home, turning at 20 rad/s (the joint PD, which
+    brakes it harder: 2.935 rad, 40 rad/s): the true robot, whose task reference is turned
+    4° from the estimate's, passes 170° within a few steps (3 ms);
+    the row stops there with the plant's angle, as in the Python loop, and the rows beside
+    it go on."""
+    _, law, trajectory = build(Scenario(controller, robot="ur5"))
+    estimate = law.estimate
+    turn = pin.exp3(np.array([0.0, 0.0, np.radians(4.0)]))
+    plant = estimate.with_task("pose", reference=estimate.task.reference @ turn)
+    q0, v0 = estimate.home.copy(), np.zeros(6)
+    turned, turning = q0.copy(), v0.copy()
+    turned[5], turning[5] = (2.935, 40.0) if controller == "joint_pd" else (2.92, 20.0)
+    turned[5] += q0[5]
+    runs = [Run(plant, law, trajectory, q, v, {}) for q, v in ((q0, v0), (turned, turning),
+                                                                (q0, v0))]
+    outcomes = simulate_batch(runs, dt=1e-3, steps=50)
+    stopped = outcomes[1]
+    assert isinstance(stopped, SimulationError) and 0.0 < stopped.t < 0.05
+    assert isinstance(stopped.__cause__, OrientationSingularityError)
+    assert isinstance(outcomes[0], Result) and isinstance(outcomes[2], Result)
+    np.testing.assert_array_equal(outcomes[0].u, outcomes[2].u)
+    python_loop()
+    python = simulate_batch(runs, dt=1e-3, steps=50)
+    assert str(python[1]) == str(stopped)
+    _agree(python[0], outcomes[0], ROTATION_AGREEMENT)
 
 
 @pytest.mark.parametrize("controller", list(LAWS))
@@ -152,6 +231,8 @@ def test_saturated_runs_take_the_compiled_stages(controller, monkeypatch):
 @pytest.mark.parametrize("controller", list(LAWS))
 @pytest.mark.parametrize("robot, gains", [("panda", None), ("ur5", {"dls": 0.01})])
 def test_redundant_and_damped_rows_keep_the_python_loop(controller, robot, gains):
-    """(N3)–(N4) are NumPy's: no stages for a redundant arm or a damped inverse."""
+    """(N3)–(N6) are NumPy's: no stages for a redundant arm, nor for a damped inverse of the
+    laws that invert Ĵ (the transpose PD has none: its square rows are staged)."""
     plant, law, _ = build(Scenario(controller, robot=robot, gains=gains or {}))
-    assert law_of([law]).stages([plant]) is None
+    staged = law_of([law]).stages([plant]) is not None
+    assert staged == (robot == "ur5" and controller not in INVERTING)

@@ -28,13 +28,13 @@ import numpy as np
 
 from ..numerics.kernels.cache import njit
 from ..numerics.kernels.lu import row_factor, row_solve
+from ..numerics.kernels.stage_measure import measure, stage_layouts
 from ..numerics.kernels.stages import (
     DONE,
     ORIENTATION,
     PLANT_ORIENTATION,
     SINGULAR,
     offsets,
-    stage_arrays,
     stage_state,
 )
 from ..numerics.kernels.tasks import row_task, row_task_rate, scratch, unpack
@@ -232,16 +232,10 @@ def adaptive_stage(constants, integers, shared_scratch, stage, t, h, S, work, ro
     B, width = S.shape
     x_d, xdot_d, xddot_d = references[index, 0], references[index, 1], references[index, 2]
     m = x_d.shape[1]
-    n, _, plant_ints, plant_floats, ints, floats = stage_arrays(constants, integers)
+    n = integers[0]
     p = width - 2 * n
     e_Q, e_V, _, _, e_info, e_out = offsets(B, width, n)  # work read flat: no views
-    if len(plant_ints) == 0:  # one layout: the plants' rows 0 … B − 1, the models' B … 2B − 1
-        layout = unpack(ints, floats, 2 * B)
-        plant, first = layout, B
-    else:
-        plant, layout, first = unpack(plant_ints, plant_floats, B), unpack(ints, floats, B), 0
-    work_p = scratch(plant[4].shape[1], n)
-    work_e = work_p if shared_scratch else scratch(layout[4].shape[1], n)
+    plant, layout, first, work_p, work_e = stage_layouts(constants, integers, B, shared_scratch)
     LU, piv, u_lu, sign, x_hat, X_r, b_r, J, dJ = _reference_scratch(n, m)
     row = np.empty(width + 2 * m)  # a row's state, x and ẋ
     y, x, xdot = row[:width], row[width : width + m], row[width + m :]
@@ -253,12 +247,7 @@ def adaptive_stage(constants, integers, shared_scratch, stage, t, h, S, work, ro
     failed = 0
     for b in range(B):
         stage_state(stage, h, S, work, b, n, y)
-        angle = row_task(b, q, plant, work_p, x, J)  # x = f(q) on the true robot
-        for i in range(m):  # ẋ = J q̇
-            dot = 0.0
-            for j in range(n):
-                dot += J[i, j] * v[j]
-            xdot[i] = dot
+        angle = measure(b, q, v, plant, work_p, x, xdot, J)  # x = f(q), ẋ = J q̇ on the plant
         r = b if x_d.shape[0] > 1 else 0
         angle_e = row_task(first + b, q, layout, work_e, x_hat, J)  # the model's J replaces J
         row_task_rate(first + b, v, layout, work_e, angle_e, dJ)

@@ -20,12 +20,17 @@ is what a batched law reads of its rows' estimated robots.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from ..model.tasks import TaskRows
-from ..numerics.batching import Latest, shared, single, stack
+from ..numerics.batching import Latest, sample, shared, single, stack
+from ..numerics.kernels.stage_measure import stage_torques
+from ..numerics.kernels.stages import stage_constants
 from .gains import diagonal_gain
 from .nullspace import NullSpaceRows, redundancy_for
+from .stage_rows import pinocchio_stages, reference_table, row_failures
 
 __all__ = ["Controller", "TaskPD", "TaskPDLaw", "EstimateRows"]
 
@@ -109,26 +114,27 @@ class EstimateRows:
 
     def __init__(self, controllers):
         self.robots = [c.estimate for c in controllers]
-        self.reference = Latest(shared([c.trajectory for c in controllers]))  # x_d, ẋ_d, ẍ_d at t
+        self.trajectory = shared([c.trajectory for c in controllers])
+        self.reference = Latest(self.trajectory)  # x_d, ẋ_d, ẍ_d at t
         self.rcond_min = stack(self.robots, "rcond_min")
         self._first = self.robots[0]
-        self._tasks = TaskRows([r.task for r in self.robots])
+        self.tasks = TaskRows([r.task for r in self.robots])
         self._zero = np.zeros((0,) if len(controllers) == 1 else (len(controllers), 0))
         self._bound = {}  # method name: the rows' bound methods (of :meth:`each`)
 
     def jacobian(self, Q):
         """(Ĵ, failures) at Q."""
-        return (self._first._jacobian(Q), {}) if Q.ndim == 1 else self._tasks.jacobian(Q)
+        return (self._first._jacobian(Q), {}) if Q.ndim == 1 else self.tasks.jacobian(Q)
 
     def measure(self, Q):
         """(x̂, Ĵ, failures) at Q: the estimate's task point and Jacobian."""
-        return (*self._first._position_jacobian(Q), {}) if Q.ndim == 1 else self._tasks.measure(Q)
+        return (*self._first._position_jacobian(Q), {}) if Q.ndim == 1 else self.tasks.measure(Q)
 
     def kinematics(self, Q, V):
         """(Ĵ, J̇̂, failures) at (Q, V)."""
         if Q.ndim == 1:
             return (*self._first._kinematics(Q, V), {})
-        return self._tasks.kinematics(Q, V)
+        return self.tasks.kinematics(Q, V)
 
     def each(self, method: str, *arrays):
         """``getattr(robot, method)(*row)`` per row (ĝ, RNEA): shape (B, ...), or one unbatched."""
@@ -138,6 +144,66 @@ class EstimateRows:
         if calls is None:
             calls = self._bound[method] = [getattr(r, method) for r in self.robots]
         return np.array([call(*row) for call, *row in zip(calls, *arrays, strict=True)])
+
+    def references(self, times):
+        """(x_d, ẋ_d, ẍ_d) at each of ``times`` (s, shape (N,)): a stage kernel's table,
+        (N, 3, R, m) (:func:`~.stage_rows.reference_table`)."""
+        return reference_table(self._first.m, len(times), *sample(self.trajectory, times))
+
+    def stages(self, plants, gains, kernel, between, add, width, failures=None, bound=()):
+        """Compiled RK4 stages of these rows: ``kernel``, Pinocchio's ``between``, u; or None.
+
+        None (the Python loop) for joints with two coordinates (nq ≠ nv), or
+        estimates or plants whose tasks are not of one kind and chain structure.
+
+        Parameters
+        ----------
+        plants : list of Robot
+            The true robots, one per row.
+        gains : ndarray, shape (B, k)
+            The rows' gains, the kernel's (the first block of
+            :func:`~cartesian_smc.numerics.kernels.stages.stage_constants`).
+        kernel : callable
+            The law's stage kernel, ``kernel(constants, integers, shared_scratch,
+            *bound, stage, t, h, S, work, table, index) -> failed`` (such as
+            :func:`~.transpose_pd_kernels.transpose_stage`).
+        between : callable
+            ``between(Q, V) -> T`` (B, n): Pinocchio's ĝ or RNEA of every row.
+        add : bool
+            u = the kernel's part + T (ĝ), else u = T
+            (:func:`~cartesian_smc.numerics.kernels.stage_measure.stage_torques`).
+        width : int
+            The rows' state width (2n + the law's state).
+        failures : callable, optional
+            ``failures(Q, info)``; default: :func:`~.stage_rows.row_failures` of
+            the estimates at Q.
+        bound : tuple, optional
+            The kernel's arguments after ``shared_scratch`` (its own buffers).
+
+        Returns
+        -------
+        callable or None
+            :func:`~.stage_rows.pinocchio_stages`'.
+        """
+        plant_tasks = TaskRows([p.task for p in plants])
+        if (plants[0].nq != plants[0].n or len(self.tasks.groups) != 1
+                or len(plant_tasks.groups) != 1):
+            return None
+        n = self._first.n
+        constants = stage_constants(n, gains, np.zeros(0), *plant_tasks.groups[0][1],
+                                    *self.tasks.groups[0][1])
+        stage = functools.partial(kernel, *constants, plant_tasks.same_structure(self.tasks),
+                                  *bound)
+
+        def finish(stage, T, work):
+            stage_torques(stage, T, work, width, add)
+
+        if failures is None:
+            def failures(Q, info):
+                """``{row: exception}`` of the rows the last stage refused, at its Q."""
+                return row_failures(self.robots, self.rcond_min, "Ĵ", Q, None, info)
+
+        return pinocchio_stages(len(gains), n, stage, between, finish, failures, self.references)
 
     def no_state(self):
         """ż of a stateless controller: shape (B, 0), or (0,) unbatched."""

@@ -20,6 +20,8 @@ measured q(0).  When the estimate cannot reach x_d(0) (a shorter estimated
 arm, say) z(0) is NaN and the law's first evaluation fails that run with the
 inverse kinematics' own error (a :class:`~cartesian_smc.errors.WorkspaceError`):
 the run is a failed row with its reason, the other runs of its batch go on.
+The PD, and a square Ĵ's resolved rate, are compiled (:mod:`.joint_pd_kernels`)
+for the controller's ``torque``, the Python loop and the RK4 stages alike.
 """
 
 from __future__ import annotations
@@ -28,10 +30,13 @@ import numpy as np
 
 from ..errors import WorkspaceError
 from ..numerics.batching import stack
+from ..numerics.kernels.stages import UNREACHED
 from .base import Controller, EstimateRows
 from .gain_space import Gain
 from .gains import diagonal_gain, positive_scalar
+from .joint_pd_kernels import joint_pd_torques, joint_stage, joint_torques
 from .nullspace import NullSpaceRows, redundancy_for, reference_velocity
+from .stage_rows import blocks, by_groups, row_failures
 
 __all__ = ["JointPD"]
 
@@ -48,6 +53,9 @@ class _JointLaw:
         self._k_ik = k_ik if len(controllers) == 1 else k_ik[:, None]
         first = controllers[0].estimate
         self._on_group = first.nq != first.n  # continuous joints
+        #: per row (K_p, K_d, k_ik, rcond_min) (B, 2n + 2): the kernels' gains
+        self._gains = np.array([[*c.K_p, *c.K_d, c.k_ik, c.estimate.rcond_min]
+                                for c in controllers])
 
     def _unreached(self, Q, Z):
         """{row: the IK's error} for rows whose q_d(0) was not found (z NaN), else {}."""
@@ -62,6 +70,34 @@ class _JointLaw:
         return failures
 
     def __call__(self, t, Q, V, X, Xdot, Z):
+        if self._null is not None or self._on_group:
+            return self._resolved(t, Q, V, Z)
+        rows = self._rows
+        one = Q.ndim == 1
+        if one:  # a single run: a batch of one
+            Q, V, Z = Q[None], V[None], Z[None]
+        B, n = V.shape
+        m = rows.robots[0].m
+        x_d, xdot_d, _ = (np.reshape(a, (-1, m)) for a in rows.reference(t))
+        sizes = (n, n, 2)
+        out = by_groups(joint_torques, rows.tasks, sizes,
+                        (np.ascontiguousarray(Q), np.ascontiguousarray(V),
+                         np.ascontiguousarray(Z), x_d, xdot_d), self._gains)
+        part, qdot_d, info = blocks(out, B, sizes)  # K_p (q_d − q) + K_d (q̇_d − q̇), q̇_d
+        failures = self._failures(Q, Z, info) if info[:, 0].any() else {}
+        U = part + rows.each("_gravity", Q)  # + ĝ(q)
+        return (U[0], qdot_d[0], failures) if one else (U, qdot_d, failures)
+
+    def _failures(self, Q, Q_d, info):
+        """``{row: exception}`` of the refused rows: unreached q_d(0), or Ĵ at q_d refused."""
+        unreached = info[:, 0] == UNREACHED
+        failures = self._unreached(Q, Q_d) if unreached.any() else {}
+        info = np.where(unreached[:, None], 0.0, info)
+        rows = self._rows
+        return {**failures, **row_failures(rows.robots, rows.rcond_min, "Ĵ", Q_d, None, info)}
+
+    def _resolved(self, t, Q, V, Z):
+        """(U, q̇_d, failures) with q̇_d NumPy's: (N3) at q_d, a damped inverse, q on a group."""
         rows = self._rows
         Q_d = rows.each("configuration", Z) if self._on_group else Z  # q_d = neutral ⊕ z
         x_d, xdot_d, _ = rows.reference(t)
@@ -73,8 +109,34 @@ class _JointLaw:
             self._null, J_hat, Q_d, rows.rcond_min, "Ĵ", failed, X_r
         )
         error = rows.each("difference", Q, Q_d) if self._on_group else Z - Q
-        U = self._K_p * error + self._K_d * (qdot_d - V) + rows.each("_gravity", Q)
-        return U, qdot_d, factors.failures  # ż = q̇_d (the joint groups are abelian)
+        one = Q.ndim == 1
+        E, Qdot_d, V = (np.ascontiguousarray(np.atleast_2d(a)) for a in (error, qdot_d, V))
+        U = joint_pd_torques(E, Qdot_d, V, self._gains) + np.atleast_2d(rows.each("_gravity", Q))
+        return (U[0] if one else U), qdot_d, factors.failures  # ż = q̇_d (abelian groups)
+
+    def stages(self, plants):
+        """The compiled RK4 stages of these rows, or None (the Python loop then).
+
+        None for a redundant arm or a damped inverse ((N3) is NumPy's), and
+        where :meth:`.EstimateRows.stages` gives None (nq ≠ nv, tasks of more
+        than one kind and chain structure).  Per stage
+        :func:`~.joint_pd_kernels.joint_stage`, Pinocchio's ĝ per row, then ĝ
+        added to u.
+        """
+        if self._null is not None:
+            return None
+        rows, n = self._rows, self._rows.robots[0].n
+        Q_d = np.empty((len(self._controllers), n))  # the stage's q_d, for the errors
+
+        def gravity(Q, V):
+            return rows.each("_gravity", Q)  # ĝ(q)
+
+        def failures(Q, info):
+            """``{row: exception}`` of the rows the last stage refused."""
+            return self._failures(Q, Q_d, info)
+
+        return rows.stages(plants, self._gains, joint_stage, gravity, True, 3 * n, failures,
+                           (Q_d,))
 
 
 class JointPD(Controller):

@@ -34,6 +34,7 @@ from ..numerics.kernels.cache import njit
 from ..numerics.kernels.generalised import accepted, generalised_scratch, row_apply
 from ..numerics.kernels.generalised import row_factor as generalised_factor
 from ..numerics.kernels.lu import row_factor, row_solve
+from ..numerics.kernels.stage_measure import measure, stage_layouts
 from ..numerics.kernels.stages import (
     DONE,
     ORIENTATION,
@@ -41,7 +42,6 @@ from ..numerics.kernels.stages import (
     SINGULAR,
     UNDECIDED,
     offsets,
-    stage_arrays,
     stage_state,
 )
 from ..numerics.kernels.tasks import row_task, scratch, unpack
@@ -353,15 +353,9 @@ def sliding_stage(constants, integers, full, shared_scratch, null, stage, t, h, 
     B, width = S.shape
     x_d, xdot_d, alpha = references[index, 0], references[index, 1], references[index, 2]
     m = x_d.shape[1]
-    n, e_K, plant_ints, plant_floats, ints, floats = stage_arrays(constants, integers)
+    n, e_K = integers[0], integers[1]  # e_K: where −K_d2 starts in constants
     e_Q, e_V, e_U, _, e_info, e_out = offsets(B, width, n)  # work read flat: no views
-    if len(plant_ints) == 0:  # one layout: the plants' rows 0 … B − 1, the estimates' B … 2B − 1
-        layout = unpack(ints, floats, 2 * B)
-        plant, first = layout, B
-    else:
-        plant, layout, first = unpack(plant_ints, plant_floats, B), unpack(ints, floats, B), 0
-    work_p = scratch(plant[4].shape[1], n)
-    work_e = work_p if shared_scratch else scratch(layout[4].shape[1], n)
+    plant, layout, first, work_p, work_e = stage_layouts(constants, integers, B, shared_scratch)
     LU, piv, u_lu, sign, x_hat = _lu_scratch(n, m)
     if null is not None:
         general = _reference_scratch(n, m)
@@ -376,12 +370,7 @@ def sliding_stage(constants, integers, full, shared_scratch, null, stage, t, h, 
     failed = 0
     for b in range(B):
         stage_state(stage, h, S, work, b, n, y)
-        angle = row_task(b, q, plant, work_p, x, J)  # x = f(q) on the true robot
-        for i in range(m):  # ẋ = J q̇
-            dot = 0.0
-            for j in range(n):
-                dot += J[i, j] * v[j]
-            xdot[i] = dot
+        angle = measure(b, q, v, plant, work_p, x, xdot, J)  # x = f(q), ẋ = J q̇ on the plant
         r = b if x_d.shape[0] > 1 else 0
         a = b if alpha.shape[0] > 1 else 0
         angle_e = row_task(first + b, q, layout, work_e, x_hat, J)  # the estimate's Ĵ replaces J

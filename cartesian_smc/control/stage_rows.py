@@ -4,7 +4,10 @@ A law with compiled RK4 stages (Case 2's :mod:`.sliding`, Case 1's
 :mod:`.adaptive`) reads its references from a table sampled for many steps
 at once (:func:`reference_table`) and reports the rows its kernels refused
 by their (status, value) (:func:`row_failures`), with the errors the Python
-loop raises for them.
+loop raises for them.  A batch's kernel runs once per task group
+(:func:`by_groups`); a law that needs Pinocchio's dynamics at a stage (the
+regressors, ĝ, RNEA) steps by two kernel calls with them between
+(:func:`pinocchio_stages`).
 """
 
 from __future__ import annotations
@@ -13,10 +16,10 @@ import numpy as np
 
 from ..errors import OrientationSingularityError
 from ..model.tasks.rotation import MAX_ROTATION_ANGLE
-from ..numerics.kernels.stages import ORIENTATION, PLANT_ORIENTATION
+from ..numerics.kernels.stages import ORIENTATION, PLANT_ORIENTATION, carve
 from ..numerics.linalg import refusal
 
-__all__ = ["reference_table", "row_failures"]
+__all__ = ["reference_table", "row_failures", "by_groups", "blocks", "pinocchio_stages"]
 
 
 def reference_table(m, count, *parts):
@@ -74,3 +77,88 @@ def row_failures(robots, rcond_min, label, Q, J, info):
             J_b = robots[b]._jacobian(Q[b]) if J is None else J[b]
             failures[b] = refusal(J_b, Q[b], value, float(limits[b]), label)
     return failures
+
+
+def by_groups(kernel, tasks, sizes, arrays, gains):
+    """A batch's kernel call per task group, its blocks into one flat buffer of the batch's.
+
+    Parameters
+    ----------
+    kernel : callable
+        ``kernel(*arrays, gains, ints, floats) -> out``: per row blocks of
+        ``sizes``, each block (k, size) of the group's k rows, one after the other.
+    tasks : TaskRows
+        The rows' tasks (:class:`~cartesian_smc.model.tasks.TaskRows`): one call a group.
+    sizes : tuple of int
+        The blocks' sizes per row.
+    arrays : tuple of ndarray, each of shape (B, ...) or (1, ...)
+        The kernel's per-row arrays (one row: shared by all rows).
+    gains : ndarray, shape (B, k)
+        The rows' gains.
+
+    Returns
+    -------
+    ndarray, shape (B sum(sizes),)
+        The blocks (B, size), one after the other.
+    """
+    if len(tasks.groups) == 1:
+        return kernel(*arrays, gains, *tasks.groups[0][1])
+    B = len(gains)
+    out = np.empty(B * sum(sizes))
+    for rows, arguments in tasks.groups:
+        part = kernel(*(a if len(a) == 1 else np.ascontiguousarray(a[rows]) for a in arrays),
+                      gains[rows], *arguments)
+        start, k = 0, len(rows)
+        for size in sizes:
+            block = out[start * B : (start + size) * B].reshape(B, size)
+            block[rows] = part[start * k : (start + size) * k].reshape(k, size)
+            start += size
+    return out
+
+
+def blocks(out, B, sizes):
+    """The blocks (B, size) of a flat buffer of :func:`by_groups`, in order."""
+    ends = np.cumsum((0, *sizes)) * B
+    return [out[a:b].reshape(B, size)
+            for a, b, size in zip(ends[:-1], ends[1:], sizes, strict=True)]
+
+
+def pinocchio_stages(B, n, kernel, between, finish, failures, references):
+    """A law's RK4 stages as two kernel calls with Pinocchio's per-row calls between them.
+
+    Parameters
+    ----------
+    B, n : int
+        The rows and the joints.
+    kernel : callable
+        ``kernel(stage, t, h, S, work) -> failed``: the stage's state, the
+        plants' measurement and the law's rows up to what Pinocchio gives
+        (the batch's constants and buffers bound).
+    between : callable
+        ``between(Q, V) -> T``: Pinocchio's (Y_r, ĝ, RNEA) of every row at the
+        stage's q (rad) and q̇ (rad/s), (B, n) each: views of ``work``.
+    finish : callable
+        ``finish(stage, T, work)``: the stage's u (and ż) into ``work`` for ABA.
+    failures : callable
+        ``failures(Q, info) -> {row: exception}`` of the rows the stage refused.
+    references : callable
+        ``references(times)``: the law's table of references.
+
+    Returns
+    -------
+    callable
+        ``stages(stage, t, h, S, work, table, index) -> failed`` of
+        :func:`~cartesian_smc.sim.steppers.staged`, with ``stages.failures``
+        and ``stages.references``.
+    """
+    views = [None, None]  # the buffer's (Q, V), carved at its first stage
+
+    def stages(stage, t, h, S, work, table, index):
+        failed = kernel(stage, t, h, S, work, table, index)
+        if views[0] is not work:
+            views[:] = work, carve(work, B, S.shape[1], n)[1:3]
+        finish(stage, between(*views[1]), work)
+        return failed
+
+    stages.failures, stages.references = failures, references
+    return stages

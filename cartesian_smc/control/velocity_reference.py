@@ -24,9 +24,9 @@ import numpy as np
 from ..model.dynamics import reference_regressors
 from ..model.tasks import TaskRows
 from ..numerics.batching import Latest, sample, stack
-from ..numerics.kernels.stages import carve, stage_constants
+from ..numerics.kernels.stages import stage_constants
 from .adaptive_kernels import adaptive_references, adaptive_stage
-from .stage_rows import reference_table, row_failures
+from .stage_rows import blocks, by_groups, pinocchio_stages, reference_table, row_failures
 
 __all__ = ["SquareReference", "SquareStages"]
 
@@ -79,31 +79,13 @@ class SquareReference:
         Q, V = np.ascontiguousarray(Q), np.ascontiguousarray(V)
         B, n = Q.shape
         sizes = (n, n, n, m * n, 2)
-        if len(self.tasks.groups) == 1:
-            out = adaptive_references(Q, V, X, Xdot, x_d, xdot_d, xddot_d, self.gains,
-                                      *self.tasks.groups[0][1])
-        else:  # one call per task group, each block of its buffer into its rows of the batch's
-            out = np.empty(B * sum(sizes))
-            for rows, arguments in self.tasks.groups:
-                def pick(a, rows=rows):
-                    return a if len(a) == 1 else np.ascontiguousarray(a[rows])
-
-                part = adaptive_references(pick(Q), pick(V), pick(X), pick(Xdot), pick(x_d),
-                                           pick(xdot_d), pick(xddot_d), self.gains[rows],
-                                           *arguments)
-                start, k = 0, len(rows)
-                for size in sizes:
-                    block = out[start * B : (start + size) * B].reshape(B, size)
-                    block[rows] = part[start * k : (start + size) * k].reshape(k, size)
-                    start += size
-        e = np.cumsum(sizes) * B
-        V_r, A_r, S_r = (out[a:b].reshape(B, n) for a, b in ((0, e[0]), (e[0], e[1]),
-                                                              (e[1], e[2])))
-        info = out[e[3]:].reshape(B, 2)
+        out = by_groups(adaptive_references, self.tasks, sizes,
+                        (Q, V, X, Xdot, x_d, xdot_d, xddot_d), self.gains)
+        V_r, A_r, S_r, J, info = blocks(out, B, sizes)
         failures = {}
         if info[:, 0].any():
-            J = out[e[2]:e[3]].reshape(B, m, n)
-            failures = row_failures(self.robots, self.rcond_min, self.label, Q, J, info)
+            failures = row_failures(self.robots, self.rcond_min, self.label, Q,
+                                    J.reshape(B, m, n), info)
         return V_r, A_r, S_r, failures
 
     def stages(self, plants, second, torques, p=0):
@@ -195,19 +177,20 @@ def _stages(reference, plant_tasks, second, torques, p):
     kernel = functools.partial(adaptive_stage, *constants,
                                plant_tasks.same_structure(reference.tasks))
     torque = functools.partial(torques, *constants)
-    robots, views = reference.robots, [None, None]  # the buffer's (Q, V), carved at its first stage
+    robots = reference.robots
 
-    def stages(stage, t, h, S, work, table, index):
-        failed = kernel(stage, t, h, S, work, rows, table, index)
-        if views[0] is not work:
-            views[:] = work, carve(work, B, S.shape[1], n)[1:3]
-        Q, V = views[1]
-        torque(stage, reference_regressors(robots, Q, V, V_r, A_r), work, rows)
-        return failed
+    def stage_rows(stage, t, h, S, work, table, index):
+        return kernel(stage, t, h, S, work, rows, table, index)
+
+    def regressors(Q, V):
+        return reference_regressors(robots, Q, V, V_r, A_r)
+
+    def finish(stage, Y, work):
+        torque(stage, Y, work, rows)
 
     def failures(Q, info):
         """``{row: exception}`` of the rows the last stage refused, at its Q."""
         return row_failures(robots, reference.rcond_min, reference.label, Q, None, info)
 
-    stages.failures, stages.references = failures, reference.references
-    return stages
+    return pinocchio_stages(B, n, stage_rows, regressors, finish, failures,
+                            reference.references)

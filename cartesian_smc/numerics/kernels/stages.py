@@ -34,7 +34,7 @@ from .cache import njit
 __all__ = [
     "stage_buffer", "offsets", "carve", "stage_state", "rk4_sum", "within", "record",
     "stage_constants", "stage_arrays", "DONE", "SINGULAR", "ORIENTATION", "PLANT_ORIENTATION",
-    "UNDECIDED",
+    "UNDECIDED", "UNREACHED",
 ]
 
 #: A row's status in the kernels' ``info[:, 0]``: computed (the Jacobian's rcond beside it).
@@ -48,6 +48,9 @@ PLANT_ORIENTATION = 3.0
 #: A row's status: a generalised inverse's rank bound did not accept Ĵ (the bound beside
 #: it): the SVD decides (:func:`~cartesian_smc.numerics.generalised.refusal`).
 UNDECIDED = 4.0
+#: A row's status: its state holds no reference to track (the joint PD's q_d(0) NaN: the
+#: estimate could not reach x_d(0)).
+UNREACHED = 5.0
 
 def stage_buffer(B: int, width: int, n: int, m: int):
     """The buffer of B rows of state width ``width``, n joints and task dimension m, and its views.
