@@ -119,6 +119,7 @@ class EstimateRows:
         self.rcond_min = stack(self.robots, "rcond_min")
         self._first = self.robots[0]
         self.tasks = TaskRows([r.task for r in self.robots])
+        self.groups = self.tasks.groups  # [(rows, the kernels' task arrays)]
         self._zero = np.zeros((0,) if len(controllers) == 1 else (len(controllers), 0))
         self._bound = {}  # method name: the rows' bound methods (of :meth:`each`)
 
@@ -186,12 +187,12 @@ class EstimateRows:
             :func:`~.stage_rows.pinocchio_stages`'.
         """
         plant_tasks = TaskRows([p.task for p in plants])
-        if (plants[0].nq != plants[0].n or len(self.tasks.groups) != 1
+        if (plants[0].nq != plants[0].n or len(self.groups) != 1
                 or len(plant_tasks.groups) != 1):
             return None
         n = self._first.n
         constants = stage_constants(n, gains, np.zeros(0), *plant_tasks.groups[0][1],
-                                    *self.tasks.groups[0][1])
+                                    *self.groups[0][1])
         stage = functools.partial(kernel, *constants, plant_tasks.same_structure(self.tasks),
                                   *bound)
 

@@ -80,7 +80,7 @@ class _JointLaw:
         m = rows.robots[0].m
         x_d, xdot_d, _ = (np.reshape(a, (-1, m)) for a in rows.reference(t))
         sizes = (n, n, 2)
-        out = by_groups(joint_torques, rows.tasks, sizes,
+        out = by_groups(joint_torques, rows.groups, sizes,
                         (np.ascontiguousarray(Q), np.ascontiguousarray(V),
                          np.ascontiguousarray(Z), x_d, xdot_d), self._gains)
         part, qdot_d, info = blocks(out, B, sizes)  # K_p (q_d − q) + K_d (q̇_d − q̇), q̇_d

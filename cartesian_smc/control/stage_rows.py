@@ -79,7 +79,7 @@ def row_failures(robots, rcond_min, label, Q, J, info):
     return failures
 
 
-def by_groups(kernel, tasks, sizes, arrays, gains):
+def by_groups(kernel, groups, sizes, arrays, gains):
     """A batch's kernel call per task group, its blocks into one flat buffer of the batch's.
 
     Parameters
@@ -87,8 +87,9 @@ def by_groups(kernel, tasks, sizes, arrays, gains):
     kernel : callable
         ``kernel(*arrays, gains, ints, floats) -> out``: per row blocks of
         ``sizes``, each block (k, size) of the group's k rows, one after the other.
-    tasks : TaskRows
-        The rows' tasks (:class:`~cartesian_smc.model.tasks.TaskRows`): one call a group.
+    groups : list
+        The rows' task groups, ``[(rows, (ints, floats))]``
+        (:attr:`~cartesian_smc.model.tasks.TaskRows.groups`): one call a group.
     sizes : tuple of int
         The blocks' sizes per row.
     arrays : tuple of ndarray, each of shape (B, ...) or (1, ...)
@@ -101,11 +102,11 @@ def by_groups(kernel, tasks, sizes, arrays, gains):
     ndarray, shape (B sum(sizes),)
         The blocks (B, size), one after the other.
     """
-    if len(tasks.groups) == 1:
-        return kernel(*arrays, gains, *tasks.groups[0][1])
+    if len(groups) == 1:
+        return kernel(*arrays, gains, *groups[0][1])
     B = len(gains)
     out = np.empty(B * sum(sizes))
-    for rows, arguments in tasks.groups:
+    for rows, arguments in groups:
         part = kernel(*(a if len(a) == 1 else np.ascontiguousarray(a[rows]) for a in arrays),
                       gains[rows], *arguments)
         start, k = 0, len(rows)

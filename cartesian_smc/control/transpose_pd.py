@@ -44,7 +44,7 @@ class _TransposeLaw(TaskPDLaw):
         m = X.shape[1]
         x_d, xdot_d, _ = (np.reshape(a, (-1, m)) for a in rows.reference(t))
         sizes = (n, m * n, 2)
-        out = by_groups(transpose_torques, rows.tasks, sizes,
+        out = by_groups(transpose_torques, rows.groups, sizes,
                         (np.ascontiguousarray(Q), X, Xdot, x_d, xdot_d), self._gains)
         part, J, info = blocks(out, B, sizes)  # −Ĵᵀ(K_p Δx + K_v Δẋ)
         J = J.reshape(B, m, n)

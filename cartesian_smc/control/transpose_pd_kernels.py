@@ -59,7 +59,7 @@ def transpose_torques(Q, X, Xdot, x_d, xdot_d, gains, ints, floats):
     Parameters
     ----------
     Q : ndarray, shape (B, nq)
-        Joint positions (rad).
+        Joint positions (rad) (nq > n: continuous joints).
     X, Xdot : ndarray, shape (B, m)
         Measured task position (m, rad) and velocity.
     x_d, xdot_d : ndarray, shape (B, m) or (1, m)

@@ -26,7 +26,7 @@ from ..model.tasks import TaskRows
 from ..numerics.batching import Latest, sample, stack
 from ..numerics.kernels.stages import stage_constants
 from .adaptive_kernels import adaptive_references, adaptive_stage
-from .stage_rows import blocks, by_groups, pinocchio_stages, reference_table, row_failures
+from .stage_rows import by_groups, pinocchio_stages, reference_table, row_failures
 
 __all__ = ["SquareReference", "SquareStages"]
 
@@ -54,6 +54,7 @@ class SquareReference:
         self.rcond_min = stack(robots, "rcond_min")
         self._m, self._n = robots[0].m, robots[0].n
         self.tasks = TaskRows([r.task for r in robots])
+        self._groups = self.tasks.groups  # [(rows, the kernel's task arrays)]
         #: per row (λ, rcond_min) (B, m + 1): the kernels' gains
         self.gains = np.array([[*rate, r.rcond_min] for rate, r in zip(rates, robots,
                                                                           strict=True)])
@@ -72,21 +73,25 @@ class SquareReference:
     def __call__(self, t, Q, V, X, Xdot):
         """(q̇_r, q̈_r, s, failures) of a batch at time t (s): (B, n) each, NaN where refused.
 
-        Q, V (B, n) are q (rad) and q̇ (rad/s), X, Xdot (B, m) the measured x and ẋ.
+        Q (B, nq), V (B, n) are q (rad) and q̇ (rad/s) (nq > n: continuous joints),
+        X, Xdot (B, m) the measured x and ẋ.
         """
         m = self._m
-        x_d, xdot_d, xddot_d = (np.reshape(a, (-1, m)) for a in self._reference(t))
+        x_d, xdot_d, xddot_d = self._reference(t)
+        x_d, xdot_d, xddot_d = x_d.reshape(-1, m), xdot_d.reshape(-1, m), xddot_d.reshape(-1, m)
         Q, V = np.ascontiguousarray(Q), np.ascontiguousarray(V)
-        B, n = Q.shape
-        sizes = (n, n, n, m * n, 2)
-        out = by_groups(adaptive_references, self.tasks, sizes,
+        B, n = V.shape  # q may have more coordinates (nq > n: continuous joints)
+        e0, e1, e2 = B * n, 2 * B * n, 3 * B * n  # the ends of q̇_r, q̈_r, s; then J, info
+        e3 = e2 + B * m * n
+        out = by_groups(adaptive_references, self._groups, (n, n, n, m * n, 2),
                         (Q, V, X, Xdot, x_d, xdot_d, xddot_d), self.gains)
-        V_r, A_r, S_r, J, info = blocks(out, B, sizes)
+        info = out[e3:].reshape(B, 2)
         failures = {}
         if info[:, 0].any():
-            failures = row_failures(self.robots, self.rcond_min, self.label, Q,
-                                    J.reshape(B, m, n), info)
-        return V_r, A_r, S_r, failures
+            J = out[e2:e3].reshape(B, m, n)
+            failures = row_failures(self.robots, self.rcond_min, self.label, Q, J, info)
+        return (out[:e0].reshape(B, n), out[e0:e1].reshape(B, n), out[e1:e2].reshape(B, n),
+                failures)
 
     def stages(self, plants, second, torques, p=0):
         """A law's compiled RK4 stages on this reference, or None (the Python loop then).
@@ -119,7 +124,7 @@ class SquareReference:
             the rows it refused.
         """
         plant_tasks = TaskRows([p.task for p in plants])
-        if (plants[0].nq != plants[0].n or len(self.tasks.groups) != 1
+        if (plants[0].nq != plants[0].n or len(self._groups) != 1
                 or len(plant_tasks.groups) != 1):
             return None
         return _stages(self, plant_tasks, second, torques, p)
@@ -171,7 +176,7 @@ def _stages(reference, plant_tasks, second, torques, p):
     """
     B, n = reference.gains.shape[0], reference._n
     constants = stage_constants(n, reference.gains, second, *plant_tasks.groups[0][1],
-                                *reference.tasks.groups[0][1])
+                                *reference._groups[0][1])
     rows = np.empty(B * (3 * n + p))
     V_r, A_r = rows[: B * n].reshape(B, n), rows[B * n : 2 * B * n].reshape(B, n)
     kernel = functools.partial(adaptive_stage, *constants,
