@@ -15,6 +15,7 @@ import pytest
 
 from cartesian_smc.control.boundary_layer import _BoundaryLayerLaw
 from cartesian_smc.control.joint_pd import _JointLaw
+from cartesian_smc.control.osc import _OperationalLaw
 from cartesian_smc.control.transpose_pd import _TransposeLaw
 from cartesian_smc.errors import (
     OrientationSingularityError,
@@ -27,16 +28,17 @@ from cartesian_smc.sim.steppers import ideal, law_of
 from cartesian_smc.study import Scenario, build, run, run_batch
 
 #: The baselines with compiled stages, and their batched laws.
-LAWS = {"smc_bl": _BoundaryLayerLaw, "jt_pd": _TransposeLaw, "joint_pd": _JointLaw}
+LAWS = {"smc_bl": _BoundaryLayerLaw, "jt_pd": _TransposeLaw, "joint_pd": _JointLaw,
+        "osc": _OperationalLaw}
 
 #: The laws that invert Ĵ (a singular Ĵ stops their rows; a damped inverse is NumPy's).
-INVERTING = ["smc_bl", "joint_pd"]
+INVERTING = ["smc_bl", "joint_pd", "osc"]
 
 #: Largest difference accepted between the staged and the Python loop's runs, relative to
 #: each field's largest magnitude (at least 1).  Measured over these 0.5 s runs: smc_bl
 #: 7.7e-16 on the paper's arm (u), 4.1e-15 on ur5 (u at 95 % error), 1.7e-15 saturated (u);
 #: jt_pd 1.2e-15, 8.2e-15 (u of ur5's exact model), 6.8e-16; joint_pd 1.6e-16, 5.9e-16,
-#: 2.8e-16 (ẋ, ẋ, u).
+#: 2.8e-16 (ẋ, ẋ, u); osc 1.2e-15 (u), 5.5e-16 (ẋ), 9.4e-16 (u).
 AGREEMENT = 1e-13
 #: The same for the rows beside the one the plant's rotation stops: ur5 at its 95 % wrong
 #: estimate from home, u peaking at 7.7e3 N·m; measured 4.6e-13 (smc_bl's u).
@@ -115,7 +117,7 @@ def test_a_staged_step_is_the_python_step_for_a_batch_with_its_own_errors(contro
         np.testing.assert_allclose(a, b, rtol=0, atol=1e-11)
 
 
-@pytest.mark.parametrize("controller", ["smc_bl"])  # the joint PD's Ĵ is at q_d: below
+@pytest.mark.parametrize("controller", ["smc_bl", "osc"])  # the joint PD's Ĵ is at q_d: below
 def test_a_singular_row_stops_at_t0_in_the_staged_loop_as_in_the_python_loop(controller,
                                                                                python_loop):
     """q2 = 0 stretches the paper's arm: Ĵ is singular at the first stage, alone in its batch."""

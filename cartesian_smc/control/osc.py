@@ -19,39 +19,87 @@ with the exact model the closed loop is Δẍ + K_v Δẋ + K_p Δx = 0.  No sta
 A redundant arm (m < n), or a damped inverse: Ĵ⁻¹ becomes Khatib's
 inertia-weighted J̄ and the posture acceleration enters through its null
 space, (N5)–(N6) of :mod:`.nullspace` (the dynamically consistent projector
-Nᵀ = I − Ĵᵀ J̄ᵀ on the posture torque).
+Nᵀ = I − Ĵᵀ J̄ᵀ on the posture torque).  A square Ĵ's q̈* is compiled
+(:mod:`.osc_kernels`) for the controller's ``torque``, the Python loop and the
+RK4 stages alike; RNEÂ is Pinocchio's.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..numerics.linalg import RowFactors
 from .base import TaskPD, TaskPDLaw
 from .gain_space import Gain
+from .osc_kernels import osc_accelerations, osc_stage
+from .stage_rows import blocks, by_groups, row_failures
 
 __all__ = ["OperationalSpace"]
 
 
 class _OperationalLaw(TaskPDLaw):
-    """(O1)–(O3) for B controllers at once."""
+    """(O1)–(O3) for B controllers at once; a square Ĵ's rows also by compiled stages."""
+
+    def __init__(self, controllers):
+        super().__init__(controllers)
+        #: per row (K_p, K_v, rcond_min) (B, 2m + 1): the kernels' gains
+        self._gains = np.array([[*c.K_p, *c.K_v, c.estimate.rcond_min] for c in controllers])
 
     def __call__(self, t, Q, V, X, Xdot, Z):
+        if self._null is not None:
+            return self._weighted(t, Q, V, X, Xdot)
+        rows = self._rows
+        one = Q.ndim == 1
+        if one:  # a single run: a batch of one
+            Q, V, X, Xdot = Q[None], V[None], X[None], Xdot[None]
+        B, n = V.shape
+        m = X.shape[1]
+        x_d, xdot_d, xddot_d = (np.reshape(a, (-1, m)) for a in rows.reference(t))
+        sizes = (n, m * n, 2)
+        out = by_groups(osc_accelerations, rows.groups, sizes,
+                        (np.ascontiguousarray(Q), np.ascontiguousarray(V), X, Xdot, x_d, xdot_d,
+                         xddot_d), self._gains)
+        A, J, info = blocks(out, B, sizes)  # (O2), Ĵ⁻¹ (ẍ* − J̇̂ q̇)
+        failures = {}
+        if info[:, 0].any():
+            failures = row_failures(rows.robots, rows.rcond_min, "Ĵ", Q, J.reshape(B, m, n),
+                                    info)
+        U = rows.each("_rnea", Q, V, A)  # (O1), (O3): Ĥ q̈* + Ĉ q̇ + ĝ
+        return (U[0] if one else U), rows.no_state(), failures
+
+    def _weighted(self, t, Q, V, X, Xdot):
+        """(U, ż, failures) by Khatib's J̄ (N5)–(N6): a redundant arm or a damped inverse."""
         rows, null = self._rows, self._null
         x_d, xdot_d, xddot_d = rows.reference(t)
         a_task = xddot_d - self._K_v * (Xdot - xdot_d) - self._K_p * (X - x_d)  # (O2)
         J_hat, J_hat_dot, failed = rows.kinematics(Q, V)
         b = a_task - np.matvec(J_hat_dot, V)
-        if null is None:
-            factors = RowFactors(J_hat, Q, rows.rcond_min, "Ĵ", failed)
-        else:  # J̄ = Ĥ⁻¹Ĵᵀ(ĴĤ⁻¹Ĵᵀ + λ²I)⁻¹
-            factors = null.inverse(J_hat, Q, rows.rcond_min, "Ĵ", failed, rows.each("inertia", Q))
-        if null is not None and null.redundant:
+        # J̄ = Ĥ⁻¹Ĵᵀ(ĴĤ⁻¹Ĵᵀ + λ²I)⁻¹
+        factors = null.inverse(J_hat, Q, rows.rcond_min, "Ĵ", failed, rows.each("inertia", Q))
+        if null.redundant:
             A = factors.reference(b, null.acceleration(Q, V))  # (N5): J̄ b + N q̈₀, one pass
         else:
             A = factors.solve(b)
         U = rows.each("_rnea", Q, V, A)  # (O1), (O3): Ĥ a + Ĉ q̇ + ĝ; (N6)
         return U, rows.no_state(), factors.failures
+
+    def stages(self, plants):
+        """The compiled RK4 stages of these rows, or None (the Python loop then).
+
+        None for a redundant arm or a damped inverse (J̄ is NumPy's), and where
+        :meth:`.EstimateRows.stages` gives None (nq ≠ nv, tasks of more than
+        one kind and chain structure).  Per stage
+        :func:`~.osc_kernels.osc_stage`, then Pinocchio's RNEA of each row's
+        estimate at its q̈* gives u.
+        """
+        if self._null is not None:
+            return None
+        rows, n = self._rows, self._rows.robots[0].n
+        A = np.empty((len(self._gains), n))  # the stage's q̈*
+
+        def rnea(Q, V):
+            return rows.each("_rnea", Q, V, A)  # (O1), (O3)
+
+        return rows.stages(plants, self._gains, osc_stage, rnea, False, 2 * n, bound=(A,))
 
 
 class OperationalSpace(TaskPD):

@@ -70,7 +70,7 @@ __all__ = ["reproduce", "run_many"]
 #: the benchmark's chain of rounds, the drawings, the other runs.
 BENCHMARK, DRAWINGS, RUNS_LANE = 0, 1, 2
 #: The baselines whose laws have compiled stages (their ``stages`` method), warmed in :func:`_pool`.
-COMPILED_BASELINES = ("smc_bl", "jt_pd", "joint_pd")
+COMPILED_BASELINES = ("smc_bl", "jt_pd", "joint_pd", "osc")
 
 
 @contextmanager
