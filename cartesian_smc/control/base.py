@@ -146,6 +146,12 @@ class EstimateRows:
             calls = self._bound[method] = [getattr(r, method) for r in self.robots]
         return np.array([call(*row) for call, *row in zip(calls, *arrays, strict=True)])
 
+    def reference_rows(self, t):
+        """(x_d, ẋ_d, ẍ_d) at t (s), each (R, m): R = 1 when the rows share the trajectory."""
+        x_d, xdot_d, xddot_d = self.reference(t)
+        m = self._first.m
+        return x_d.reshape(-1, m), xdot_d.reshape(-1, m), xddot_d.reshape(-1, m)
+
     def references(self, times):
         """(x_d, ẋ_d, ẍ_d) at each of ``times`` (s, shape (N,)): a stage kernel's table,
         (N, 3, R, m) (:func:`~.stage_rows.reference_table`)."""

@@ -77,15 +77,14 @@ class _JointLaw:
         if one:  # a single run: a batch of one
             Q, V, Z = Q[None], V[None], Z[None]
         B, n = V.shape
-        m = rows.robots[0].m
-        x_d, xdot_d, _ = (np.reshape(a, (-1, m)) for a in rows.reference(t))
+        x_d, xdot_d, _ = rows.reference_rows(t)
         sizes = (n, n, 2)
         out = by_groups(joint_torques, rows.groups, sizes,
                         (np.ascontiguousarray(Q), np.ascontiguousarray(V),
                          np.ascontiguousarray(Z), x_d, xdot_d), self._gains)
         part, qdot_d, info = blocks(out, B, sizes)  # K_p (q_d − q) + K_d (q̇_d − q̇), q̇_d
         failures = self._failures(Q, Z, info) if info[:, 0].any() else {}
-        U = part + rows.each("_gravity", Q)  # + ĝ(q)
+        U = part + rows.each("_gravity", Q[0] if one else Q)  # + ĝ(q)
         return (U[0], qdot_d[0], failures) if one else (U, qdot_d, failures)
 
     def _failures(self, Q, Q_d, info):

@@ -53,7 +53,7 @@ class _OperationalLaw(TaskPDLaw):
             Q, V, X, Xdot = Q[None], V[None], X[None], Xdot[None]
         B, n = V.shape
         m = X.shape[1]
-        x_d, xdot_d, xddot_d = (np.reshape(a, (-1, m)) for a in rows.reference(t))
+        x_d, xdot_d, xddot_d = rows.reference_rows(t)
         sizes = (n, m * n, 2)
         out = by_groups(osc_accelerations, rows.groups, sizes,
                         (np.ascontiguousarray(Q), np.ascontiguousarray(V), X, Xdot, x_d, xdot_d,
@@ -63,8 +63,9 @@ class _OperationalLaw(TaskPDLaw):
         if info[:, 0].any():
             failures = row_failures(rows.robots, rows.rcond_min, "Ĵ", Q, J.reshape(B, m, n),
                                     info)
-        U = rows.each("_rnea", Q, V, A)  # (O1), (O3): Ĥ q̈* + Ĉ q̇ + ĝ
-        return (U[0] if one else U), rows.no_state(), failures
+        if one:
+            return rows.each("_rnea", Q[0], V[0], A[0]), rows.no_state(), failures
+        return rows.each("_rnea", Q, V, A), rows.no_state(), failures  # (O1), (O3): Ĥq̈* + Ĉq̇ + ĝ
 
     def _weighted(self, t, Q, V, X, Xdot):
         """(U, ż, failures) by Khatib's J̄ (N5)–(N6): a redundant arm or a damped inverse."""

@@ -119,9 +119,12 @@ def by_groups(kernel, groups, sizes, arrays, gains):
 
 def blocks(out, B, sizes):
     """The blocks (B, size) of a flat buffer of :func:`by_groups`, in order."""
-    ends = np.cumsum((0, *sizes)) * B
-    return [out[a:b].reshape(B, size)
-            for a, b, size in zip(ends[:-1], ends[1:], sizes, strict=True)]
+    parts, start = [], 0
+    for size in sizes:  # Python's integers: NumPy's cumsum costs a batch of one 3 µs
+        end = start + B * size
+        parts.append(out[start:end].reshape(B, size))
+        start = end
+    return parts
 
 
 def pinocchio_stages(B, n, kernel, between, finish, failures, references):

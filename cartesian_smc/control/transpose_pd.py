@@ -42,7 +42,7 @@ class _TransposeLaw(TaskPDLaw):
             Q, V, X, Xdot = Q[None], V[None], X[None], Xdot[None]
         B, n = V.shape
         m = X.shape[1]
-        x_d, xdot_d, _ = (np.reshape(a, (-1, m)) for a in rows.reference(t))
+        x_d, xdot_d, _ = rows.reference_rows(t)
         sizes = (n, m * n, 2)
         out = by_groups(transpose_torques, rows.groups, sizes,
                         (np.ascontiguousarray(Q), X, Xdot, x_d, xdot_d), self._gains)
@@ -51,7 +51,7 @@ class _TransposeLaw(TaskPDLaw):
         failures = {}
         if info[:, 0].any():
             failures = row_failures(rows.robots, rows.rcond_min, "Ĵ", Q, J, info)
-        U = part + rows.each("_gravity", Q)  # + ĝ
+        U = part + rows.each("_gravity", Q[0] if one else Q)  # + ĝ
         if null is not None and null.redundant:
             solver = null.inverse(J, Q, rows.rcond_min, "Ĵ", failures)
             U = U + solver.project(null.acceleration(Q, V))
