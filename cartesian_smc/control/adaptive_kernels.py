@@ -218,7 +218,7 @@ def adaptive_stage(constants, integers, shared_scratch, stage, t, h, S, work, ro
         what the regressors and :func:`adaptive_stage_torques` read.
     references : ndarray, shape (N, 3, R, m)
         A table of x_d (m), ẋ_d (m/s) and ẍ_d (m/s²) (R = B rows, or 1 for all),
-        such as :meth:`~.adaptive._AdaptiveLaw.references`'.
+        such as :meth:`~.velocity_reference.SquareReference.references`'.
     index : int
         The table's row at the stage's time.
 
