@@ -149,7 +149,7 @@ def test_a_law_of_two_chain_structures_is_each_rows_law():
     built = [build(Scenario("case1", robot=robot)) for robot in ("ur5", "z1")]
     controllers = [b[1] for b in built]
     law = law_of(controllers)
-    assert len(law._groups) == 2
+    assert len(law._square._groups) == 2  # the compiled reference (SquareReference)
     rng = np.random.default_rng(5)
     Q = np.array([b[0].home for b in built]) + 0.1 * rng.standard_normal((2, 6))
     V = 0.3 * rng.standard_normal((2, 6))

@@ -69,6 +69,8 @@ __all__ = ["reproduce", "run_many"]
 #: Priorities of the pool's lanes (:class:`~cartesian_smc.io.lanes.Lanes`; lower: sooner):
 #: the benchmark's chain of rounds, the drawings, the other runs.
 BENCHMARK, DRAWINGS, RUNS_LANE = 0, 1, 2
+#: The baselines whose laws have compiled stages (their ``stages`` method), warmed in :func:`_pool`.
+COMPILED_BASELINES = ("smc_bl", "jt_pd", "joint_pd", "osc")
 
 
 @contextmanager
@@ -77,16 +79,17 @@ def _pool(workers: int):
 
     The modules every phase needs are imported first, and the compiled kernels
     loaded by a run of 0.1 s of Case 2 (alone and in a batch of two) and one of
-    Case 1, Case 2's sweep row and its S_e (the stages, the metrics' kinematics,
-    the surfaces: every kernel a run of the report calls, in each signature it
-    is called with), so that the workers, forked from this process, do neither
-    once each.  The first time after installing numba compiles them here, on two
-    cores with more than one worker: Case 2's and Case 1's stages in a child
-    process each (:mod:`.warmup`) while this one compiles the task and LU
-    kernels, then loads the stages from the cache.  The laws' batched kernels (``sliding_law``,
-    ``adaptive_references``, the Python loop's) are not among them: the report's
-    runs of Case 1, Case 2 and the TBG, saturated ones included, take the
-    compiled stages.
+    Case 1, a saturated run of 10 ms of each baseline of
+    :data:`COMPILED_BASELINES` (the benchmark's runs are saturated: they take
+    their stages), Case 2's sweep row and its S_e (the stages, the metrics'
+    kinematics, the surfaces: every kernel a run of the report calls, in each
+    signature it is called with), so that the workers, forked from this
+    process, do neither once each.  The first time after installing numba
+    compiles them here, on two cores with more than one worker: the laws'
+    stages in child processes (:mod:`.warmup`) while this one compiles the
+    task and LU kernels, then loads the stages from the cache.  The laws'
+    batched kernels (``sliding_law``, ``adaptive_references``, the Python
+    loop's) are not among them: the report's runs take the compiled stages.
     The workers are forked here, by a first task, before the benchmark's
     thread starts (a pool forks all of them at its first task): a process forked
     while another thread holds an import's lock inherits the lock held, and its
@@ -106,6 +109,8 @@ def _pool(workers: int):
     for rows in (1, 2):  # a batch of one's outputs, and a batch's (column views: layout "A")
         (result, plant), *_ = run_batch([short] * rows, with_plants=True)
     run_batch([Scenario("case1", dt=1e-3, duration=0.1)])  # Case 1's stages
+    run_batch([Scenario(c, dt=1e-3, duration=0.01).replace(saturate=True)  # the benchmark's
+               for c in COMPILED_BASELINES])  # baselines: their stages, clipped
     outcome_columns("case2", result, plant)
     build(Scenario("case2"))[1].sliding_error(result)  # the controller's S_e
     if workers <= 1:
