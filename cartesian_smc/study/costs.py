@@ -11,9 +11,9 @@ recorded along each controller's own 3 s run, visited in turn:
   with their own parameter errors (:data:`BATCH_ERRORS`, dynamic and
   kinematic, as a sweep's ``param_error``);
 * ``floor``: the bare Pinocchio calls one evaluation cannot avoid — for
-  Case 1 the kinematics pass giving J and J̇ and the three regressor
-  evaluations of Y_r; for Case 2 and the TBG the Jacobian Ĵ of the estimated
-  robot (:func:`floor`);
+  Case 1 the kinematics pass giving J and J̇ and the two regressor
+  evaluations of Y_r (:func:`~cartesian_smc.model.dynamics.reference_regressors`);
+  for Case 2 and the TBG the Jacobian Ĵ of the estimated robot (:func:`floor`);
 * ``rk4 step``: one step of the closed loop (four measurements, controller
   evaluations and ABA calls), for one run and per run of the same batch of
   :data:`BATCH` (:mod:`cartesian_smc.sim.rollouts`);
@@ -82,12 +82,12 @@ def floor(controller):
     """The bare Pinocchio calls one evaluation of ``controller`` cannot avoid: f(q, v).
 
     ========================= ===========================================================
-    case1, smc_bl             the kinematics pass (J, J̇) and three regressor evaluations
+    case1, smc_bl             the kinematics pass (J, J̇) and two regressor evaluations
     case2, tbg                Ĵ of the estimate
     osc                       the kinematics pass and one RNEA
     jt_pd, joint_pd           Ĵ and ĝ
     adaptive_jacobian         one joint-Jacobian pass with velocities, the parent joints'
-                              Jacobians and their time variations, three regressors
+                              Jacobians and their time variations, two regressors
     ========================= ===========================================================
     """
     robot = controller.model if controller.name == "case1" else controller.estimate
@@ -95,10 +95,9 @@ def floor(controller):
     zero = np.zeros(model.nv)
     kinematics = _kinematics_pass(model, data, fid)
 
-    def regressors(q, v):
-        pin.computeJointTorqueRegressor(model, data, q, zero, v)
-        pin.computeJointTorqueRegressor(model, data, q, v, zero)
-        pin.computeJointTorqueRegressor(model, data, q, v, zero)
+    def regressors(q, v):  # Y_r's two evaluations (reference_regressors)
+        pin.computeJointTorqueRegressor(model, data, q, v, v)
+        pin.computeJointTorqueRegressor(model, data, q, v, v)
 
     name = controller.name
     if name in ("case1", "smc_bl"):
