@@ -383,3 +383,27 @@ def test_an_animation_rate_beyond_the_bound_is_refused_from_python_too():
         with pytest.raises(ValueError, match=r"fps must be a number of frames per simulated"):
             ResultView(result, fps=fps)
     assert ResultView(result, fps=MAX_FPS).fps == MAX_FPS
+
+
+@pytest.mark.parametrize("controller", ["case1", "case2", "tbg", "osc", "jt_pd", "joint_pd",
+                                        "smc_bl", "adaptive_jacobian"])
+@pytest.mark.parametrize("argument", ["q", "v", "x", "xdot", "z"])
+def test_torque_refuses_an_argument_of_another_length_before_a_kernel_reads_it(controller,
+                                                                             argument):
+    """The compiled laws index their arrays unchecked: a short or long one is refused first."""
+    import numpy as np
+
+    from cartesian_smc.study import Scenario
+    from cartesian_smc.study.building import build
+
+    built = build(Scenario(controller))
+    plant, control, _ = built
+    q, v = built.q0, built.v0
+    x, J = plant._position_jacobian(q)
+    xdot = J @ v
+    z = control.initial_state(q, v, x, xdot)
+    control.torque(0.0, q, v, x, xdot, z)  # the right lengths are taken
+    arguments = {"q": q, "v": v, "x": x, "xdot": xdot, "z": z}
+    wrong = np.append(arguments[argument], 0.0)
+    with pytest.raises(ValueError, match=f"^{argument} must have shape \\({len(wrong) - 1},\\)"):
+        control.torque(0.0, *({**arguments, argument: wrong}).values())

@@ -55,9 +55,23 @@ class Controller:
     def torque(self, t, q, v, x, xdot, z):
         """u (N·m, shape (n,)) and ż at time t (s), from the batched law with one row.
 
-        Raises what the row failed with (a singular Jacobian, say).
+        q (nq,), v (n,), x and ẋ (m,) and z (:attr:`n_state`,) are taken as
+        float64 arrays.  Raises ValueError for an argument of another shape
+        (before any kernel reads it), and what the row failed with (a singular
+        Jacobian, say).
         """
-        return single(self._law, t, q, v, x, xdot, z)
+        robot = getattr(self, "estimate", None)
+        robot = getattr(self, "model", None) if robot is None else robot
+        if robot is None:  # a controller of one's own without either: its law checks
+            return single(self._law, t, q, v, x, xdot, z)
+        shapes = {"q": robot.nq, "v": robot.n, "x": robot.m, "xdot": robot.m, "z": self.n_state}
+        arrays = []
+        for (name, size), value in zip(shapes.items(), (q, v, x, xdot, z), strict=True):
+            array = np.ascontiguousarray(value, dtype=float)
+            if array.shape != (size,):
+                raise ValueError(f"{name} must have shape ({size},), got {array.shape}")
+            arrays.append(array)
+        return single(self._law, float(t), *arrays)
 
     @classmethod
     def batch(cls, controllers):
@@ -122,10 +136,6 @@ class EstimateRows:
         self.groups = self.tasks.groups  # [(rows, the kernels' task arrays)]
         self._zero = np.zeros((0,) if len(controllers) == 1 else (len(controllers), 0))
         self._bound = {}  # method name: the rows' bound methods (of :meth:`each`)
-
-    def jacobian(self, Q):
-        """(Ĵ, failures) at Q."""
-        return (self._first._jacobian(Q), {}) if Q.ndim == 1 else self.tasks.jacobian(Q)
 
     def measure(self, Q):
         """(x̂, Ĵ, failures) at Q: the estimate's task point and Jacobian."""

@@ -48,7 +48,6 @@ class _JointLaw:
         self._controllers = controllers
         self._rows = EstimateRows(controllers)
         self._null = NullSpaceRows.of(controllers, self._rows.robots)
-        self._K_p, self._K_d = stack(controllers, "K_p"), stack(controllers, "K_d")
         k_ik = stack(controllers, "k_ik")
         self._k_ik = k_ik if len(controllers) == 1 else k_ik[:, None]
         first = controllers[0].estimate

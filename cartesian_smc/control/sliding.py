@@ -41,7 +41,7 @@ import functools
 import numpy as np
 
 from ..model.tasks import TaskRows
-from ..numerics.batching import ExactRepr, Latest, compiled_row, sample, shared, single, stack
+from ..numerics.batching import ExactRepr, Latest, compiled_row, sample, shared, stack
 from ..numerics.generalised import refusal as rank_refusal
 from ..numerics.kernels.stages import carve, stage_constants
 from .base import Controller
@@ -110,7 +110,7 @@ class _SlidingLaw:
         widths = [getattr(s, "width", np.nan) for s in signs]
         #: rows whose sign is neither sgn nor tanh: applied to the kernel's S_e in Python
         self._custom = [(b, s) for b, s in enumerate(signs)
-                        if not isinstance(s, ExactSign | SmoothSign)]
+                        if type(s) not in (ExactSign, SmoothSign)]  # a subclass: its own
         self._gains = np.array(
             [[*c.gamma_p, c.kappa, w if np.isfinite(w) else 0.0, e.rcond_min]
              for c, w, e in zip(controllers, widths, estimates, strict=True)]
@@ -217,7 +217,7 @@ class _SlidingLaw:
             return None
         ints, floats = self._groups[0][3]
         constants = torque_constants(path, schedule, self._gains, self._minus_K_d, self._full,
-                                     ints, floats)
+                                     ints, floats, self._estimates[0].nq)
         n, m = self._minus_K_d.shape[-1], self._m
         return sliding_torque, constants, out_size(int(ints[4]), n, m), n, n + 2 * m
 
@@ -388,9 +388,12 @@ class SlidingModeCartesian(Controller):
 
         One compiled call (:meth:`_SlidingLaw.one_call`) where it applies,
         else the batched law with one row; raises what the row failed with (a
-        singular Ĵ, say: a call the kernel refuses is made again by the law).
-        u and ż are views of a new array of their own (with the call's
-        scratch), never overwritten by a later call.
+        singular Ĵ, say: a call the kernel refuses is made again by the law,
+        and an argument of another length is refused by
+        :meth:`Controller.torque`'s check).  u and ż are views of a new array
+        of their own (with the call's scratch), never overwritten by a later
+        call.  The compiled call takes float64 arrays (another dtype or a
+        list compiles or takes the checked path).
         """
         one_call = self._one_call
         if one_call is not None:
@@ -398,7 +401,7 @@ class SlidingModeCartesian(Controller):
             out = np.empty(size)
             if not kernel(constants, t, q, v, x, xdot, z, out):  # DONE is 0.0
                 return out[:n], out[n:k]
-        return single(self._law, t, q, v, x, xdot, z)
+        return Controller.torque(self, t, q, v, x, xdot, z)
 
     def initial_state(self, q, v, x, xdot) -> np.ndarray:
         """z(0) = (σ(0) = 0, S_x(t₀)), shape (2m,)."""

@@ -72,7 +72,11 @@ def _view(typingctx, flat, start, shape):
     return view(flat, types.intp, shape), codegen
 
 
-def torque_constants(path, schedule, gains, minus_K_d, full, ints, floats):
+#: :func:`sliding_torque`'s status for an argument of another length than the run's.
+WRONG_SHAPE = -1.0
+
+
+def torque_constants(path, schedule, gains, minus_K_d, full, ints, floats, nq):
     """:func:`sliding_torque`'s ``constants`` for one run: one float64 array.
 
     Parameters
@@ -89,19 +93,23 @@ def torque_constants(path, schedule, gains, minus_K_d, full, ints, floats):
         Whether K_d2 is a full matrix.
     ints, floats : ndarray
         The estimate's task arrays (:func:`~cartesian_smc.numerics.kernels.tasks.pack`).
+    nq : int
+        The length of q.
 
     Returns
     -------
     ndarray
         A head of int64 words stored as float64 (their bits, read back by a
         view): its length h, n, ``full``, where the schedule's row, the
-        gains, −K_d2 and ``floats`` start, then ``ints``; after it the path's
+        gains, −K_d2 and ``floats`` start, nq and m, then ``ints``; after it the path's
         and the schedule's rows, the gains, −K_d2 (row-major) and ``floats``.
         An argument fewer than an int64 array of its own (about 55 ns a call).
     """
-    h = 7 + len(ints)
+    h = 9 + len(ints)
     starts = h + np.cumsum([path.size, schedule.size, gains.size, minus_K_d.size])
-    head = np.concatenate(([h, minus_K_d.shape[-1], full], starts, ints)).astype(np.int64)
+    m = gains.shape[-1] - 3
+    head = np.concatenate(([h, minus_K_d.shape[-1], full], starts, [nq, m], ints))
+    head = head.astype(np.int64)
     return np.concatenate(
         (head.view(np.float64), path, schedule, gains.ravel(), minus_K_d.ravel(), floats)
     )
@@ -110,8 +118,17 @@ def torque_constants(path, schedule, gains, minus_K_d, full, ints, floats):
 def out_size(nj, n, m):
     """The length of :func:`sliding_torque`'s ``out``: u, ż, then the call's scratch.
 
-    ``nj`` joints in the estimate's chain (the universe included), n joints,
-    a task of dimension m; :func:`_carve` lays the scratch out.
+    Parameters
+    ----------
+    nj : int
+        Joints in the estimate's chain, the universe included.
+    n, m : int
+        Joints (the length of u) and the task's dimension.
+
+    Returns
+    -------
+    int
+        n + 2m for u and ż, then the scratch :func:`_carve` lays out.
     """
     return n + 2 * m + 27 * nj + n * n + m * n + 22 * n + 7 * m + 89
 
@@ -182,13 +199,18 @@ def sliding_torque(constants, t, q, v, x, xdot, z, out):
     -------
     float
         The row's status: DONE, or SINGULAR or ORIENTATION
-        (:mod:`.sliding_kernels`; ``out`` then holds NaN in u).
+        (:mod:`.sliding_kernels`; ``out`` then holds NaN in u), or
+        :data:`WRONG_SHAPE` (nothing computed: an argument's length is not
+        the run's; the views below are unchecked).
     """
     integers = constants.view(np.int64)  # the head's words
-    h, n, full, m = integers[0], integers[1], integers[2] != 0, x.shape[0]
+    h, n, full, nq, m = integers[0], integers[1], integers[2] != 0, integers[7], integers[8]
+    if (q.shape[0] != nq or v.shape[0] != n or x.shape[0] != m or xdot.shape[0] != m
+            or z.shape[0] != 2 * m):
+        return WRONG_SHAPE
     # where the schedule's row, the gains, −K_d2 and the task's floats start
     schedule, gains, minus_K_d, task = integers[3], integers[4], integers[5], integers[6]
-    layout = _unpack(integers[7:h], constants[task:], 1)
+    layout = _unpack(integers[9:h], constants[task:], 1)
     work, LU, piv, u_lu, sign, x_hat, row = _carve(out, layout[4].shape[1], n, m)
     s = 6 * m + n + m * n  # where the (status, value) go
     # row: x_d, ẋ_d, ẍ_d, α₂; S_e, Ẋ_r2; q̇_r; Ĵ; (status, value)

@@ -111,6 +111,10 @@ class RobotDynamics:
         return self._reference_regressor(q, v, v_r, a_r)
 
 
+#: c = 1/√8 of :func:`reference_regressors`: 2 c² = ¼.
+_C = 1.0 / np.sqrt(8.0)
+
+
 def reference_regressors(robots, Q, V, V_r, A_r):
     """Y_r of :meth:`Robot.reference_regressor` for each row: shape (B, n, p).
 
@@ -145,6 +149,3 @@ def reference_regressors(robots, Q, V, V_r, A_r):
         Y_minus.append(regressor(model, data, q, v_minus, a))
     return 2.0 * np.array(Y_plus) - np.array(Y_minus)
 
-
-#: c = 1/√8 of :func:`reference_regressors`: 2 c² = ¼.
-_C = 1.0 / np.sqrt(8.0)

@@ -126,7 +126,7 @@ def chattering(result, start: float | None = None, limits=None, high=None) -> di
         recorded); ``chatters`` is True when the ripple's
         peak-to-peak exceeds :data:`CHATTERING_LIMIT_FRACTION` of the limit on any joint.
         ``high`` is the ripple signal of the result's torques, when the caller has it
-        (:func:`ripple_signals`).
+        (:func:`~.ripple.ripple_signals`).
     """
     steady = steady_window(result, start)
     limits = result.effort_limit if limits is None else limits
@@ -164,7 +164,7 @@ def summarize(
     ``limits`` (N·m per joint; default the URDF effort limits the result
     recorded) adds the peak torque's ratio to them and whether any is exceeded;
     ``high`` is the ripple signal of its torques, when the caller has it
-    (:func:`ripple_signals`, a batch's filtered together).
+    (:func:`~.ripple.ripple_signals`, a batch's filtered together).
     """
     if limits is None and len(result.effort_limit):
         limits = result.effort_limit

@@ -125,9 +125,9 @@ def _start(groups) -> list:
     folder, or when no interpreter can be started: everything is then compiled here)."""
     from ..numerics.kernels.cache import FOLDER
 
-    names = [g.compile.__name__ for g in groups if not cached(g.kernel)]
     if FOLDER is None:
         return []
+    names = [g.compile.__name__ for g in groups if not cached(g.kernel)]
     # a child finds modules where this process does (this package among them)
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
     children = []
